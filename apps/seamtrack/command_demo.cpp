@@ -1,0 +1,181 @@
+// seamtrack demo: the main job on the virtual cell. It grows with the project; today it validates
+// the example cell, brings every component through its lifecycle, drives the robot link around a
+// square at scanning speed while sampling its pose stream, and writes a report folder.
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "commands.hpp"
+#include "manifest_report.hpp"
+#include "output.hpp"
+#include "seamtrack/host/cell.hpp"
+
+namespace seamtrack::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+fs::path default_manifest() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  const fs::path installed = exe.parent_path().parent_path() / SEAMTRACK_INSTALL_CELLS_DIR /
+                             "virtual-cell.yaml";
+  if (!ec && fs::exists(installed)) return installed;
+  return fs::path(SEAMTRACK_SOURCE_CELLS_DIR) / "virtual-cell.yaml";
+}
+
+// Distance of p from the segment a-b.
+double distance_to_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                           const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double s = std::clamp((p - a).dot(ab) / std::max(ab.squaredNorm(), 1e-12), 0.0, 1.0);
+  return (a + s * ab - p).norm();
+}
+
+struct Leg {
+  Pose from, to;
+};
+
+struct RunStats {
+  std::size_t samples = 0;
+  double duration_s = 0;
+  double mean_interval_ms = 0;
+  double max_path_deviation_mm = 0;
+  double final_error_mm = 0;
+};
+
+Result<RunStats> drive_square(host::RobotLinkInstance& robot, double side_mm, double speed_mm_s,
+                              const fs::path& csv_file, const Output& out) {
+  auto start = robot.read_pose();
+  if (!start) return start.error();
+  std::vector<Leg> legs;
+  Pose corner = start->pose;
+  for (const Eigen::Vector3d& step : {Eigen::Vector3d(side_mm, 0, 0), Eigen::Vector3d(0, side_mm, 0),
+                                     Eigen::Vector3d(-side_mm, 0, 0), Eigen::Vector3d(0, -side_mm, 0)}) {
+    Pose next = corner;
+    next.translation() += step;
+    legs.push_back({corner, next});
+    corner = next;
+  }
+  std::ofstream csv(csv_file);
+  csv << "t_s,x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg,leg\n";
+  RunStats stats;
+  const Timestamp t0 = Timestamp::now();
+  Timestamp last = t0;
+  double interval_sum = 0;
+  for (std::size_t i = 0; i < legs.size(); ++i) {
+    if (Status s = robot.move_linear(legs[i].to, speed_mm_s); !s) return s.error();
+    out.say("  leg {}/{}: {:.0f} mm at {:.0f} mm/s", i + 1, legs.size(), side_mm, speed_mm_s);
+    for (;;) {
+      auto pose = robot.read_pose();
+      if (!pose) return pose.error();
+      const YaskawaPose y = to_yaskawa(pose->pose);
+      csv << fmt::format("{:.6f},{:.4f},{:.4f},{:.4f},{:.5f},{:.5f},{:.5f},{}\n",
+                         (pose->time - t0).count() * 1e-9, y.x_mm, y.y_mm, y.z_mm, y.rx_deg,
+                         y.ry_deg, y.rz_deg, i + 1);
+      stats.max_path_deviation_mm =
+          std::max(stats.max_path_deviation_mm,
+                   distance_to_segment(pose->pose.translation(), legs[i].from.translation(),
+                                       legs[i].to.translation()));
+      if (stats.samples > 0) interval_sum += (pose->time - last).count() * 1e-6;
+      last = pose->time;
+      ++stats.samples;
+      auto moving = robot.is_moving();
+      if (!moving) return moving.error();
+      if (!*moving) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+  auto end = robot.read_pose();
+  if (!end) return end.error();
+  stats.final_error_mm = translation_distance_mm(end->pose, legs.back().to);
+  stats.duration_s = (Timestamp::now() - t0).count() * 1e-9;
+  stats.mean_interval_ms = stats.samples > 1 ? interval_sum / double(stats.samples - 1) : 0;
+  return stats;
+}
+
+}  // namespace
+
+Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
+  auto* cmd = app.add_subcommand("demo", "run the main job on the virtual cell");
+  struct Options {
+    std::string manifest;
+    std::string out = "seamtrack-demo";
+    double side_mm = 40;
+    double speed_mm_s = 80;
+  };
+  auto options = std::make_shared<Options>();
+  cmd->add_option("--manifest", options->manifest, "cell manifest (default: the virtual cell)")
+      ->type_name("FILE");
+  cmd->add_option("--out", options->out, "report folder")->capture_default_str()->type_name("DIR");
+  cmd->add_option("--side", options->side_mm, "side of the square path in mm")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 500.0));
+  cmd->add_option("--speed", options->speed_mm_s, "travel speed in mm/s")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 500.0));
+  cmd->footer(R"(Examples:
+  seamtrack demo
+  seamtrack demo --out /tmp/report --json -)");
+  return [options, &global] {
+    Output out(global.json);
+    const fs::path manifest = options->manifest.empty() ? default_manifest() : fs::path(options->manifest);
+    out.say("[1/4] checking {}", manifest.string());
+    host::PluginRegistry registry;
+    const host::ManifestCheck check = host::load_manifest(manifest, registry);
+    json result{{"manifest", report_manifest(check)}};
+    if (!check.ok()) {
+      out.say("the demo manifest is invalid; fix the errors above");
+      return out.finish(result, kInvalidInput);
+    }
+    out.say("[2/4] configuring cell `{}`: {} component{}", check.manifest.cell,
+            check.manifest.components().size(), check.manifest.components().size() == 1 ? "" : "s");
+    auto cell = host::Cell::configure(check.manifest);
+    if (!cell) {
+      out.fail(cell.error());
+      return out.finish(result, exit_code_for(cell.error()));
+    }
+    if (Status s = (*cell)->activate(); !s) {
+      out.fail(s.error());
+      return out.finish(result, exit_code_for(s.error()));
+    }
+    std::error_code ec;
+    fs::create_directories(options->out, ec);
+    if (ec) {
+      out.fail(make_error(ErrorCode::io, ec.message(), options->out), "choose a writable --out DIR");
+      return out.finish(result, kRuntimeFailure);
+    }
+    out.say("[3/4] robot `{}`: square path, {:.0f} mm sides", (*cell)->robot().id(), options->side_mm);
+    auto stats = drive_square((*cell)->robot(), options->side_mm, options->speed_mm_s,
+                              fs::path(options->out) / "poses.csv", out);
+    (void)(*cell)->deactivate();
+    if (!stats) {
+      out.fail(stats.error(), "check the robot link; `seamtrack check` validates the manifest");
+      return out.finish(result, kRuntimeFailure);
+    }
+    json run{{"samples", stats->samples},
+             {"duration_s", stats->duration_s},
+             {"mean_interval_ms", stats->mean_interval_ms},
+             {"max_path_deviation_mm", stats->max_path_deviation_mm},
+             {"final_error_mm", stats->final_error_mm}};
+    result["robot_run"] = run;
+    out.say("[4/4] {} poses in {:.2f} s (every {:.1f} ms); max deviation from the path {:.3f} mm, "
+            "final error {:.3f} mm",
+            stats->samples, stats->duration_s, stats->mean_interval_ms,
+            stats->max_path_deviation_mm, stats->final_error_mm);
+    const fs::path summary = fs::path(options->out) / "summary.json";
+    if (Status s = write_file_atomically(summary, result.dump(2) + "\n"); !s) {
+      out.fail(s.error());
+      return out.finish(result, kRuntimeFailure);
+    }
+    out.say("report: {} (summary.json, poses.csv)", options->out);
+    result["report_dir"] = options->out;
+    return out.finish(result, kSuccess);
+  };
+}
+
+}  // namespace seamtrack::cli

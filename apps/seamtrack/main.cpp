@@ -1,0 +1,65 @@
+// seamtrack: the command-line program of the seam-tracking framework.
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "output.hpp"
+#include "seamtrack/host/logging.hpp"
+#include "seamtrack/host/plugin_library.hpp"
+
+namespace {
+
+std::string version_text() {
+  const auto v = seamtrack::host::host_version();
+  return fmt::format("seamtrack {} (plugin ABI {}, API {}; {}; {})", v.sdk_version, v.abi_version,
+                     v.api_version, v.stdlib_tag, v.compiler);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace seamtrack::cli;
+  CLI::App app("seamtrack: calibrate a laser profilometer on a welding robot, find seams, weld.",
+               "seamtrack");
+  app.footer(R"(Examples:
+  seamtrack demo                                   run the virtual cell end to end
+  seamtrack check examples/cells/virtual-cell.yaml validate a cell manifest
+  seamtrack plugins                                list the plugins found and refused
+  seamtrack plugins --check ./my-robot.so          run the conformance kit on a plugin
+  seamtrack check cell.yaml --json -               machine-readable result on stdout
+
+Exit codes: 0 success, 2 invalid input (manifest, plugin, file), 1 runtime failure.
+Plugins are searched in the manifest's plugin_paths, then SEAMTRACK_PLUGIN_PATH, then the build
+tree, then the install directory.)");
+  app.set_version_flag("--version", version_text());
+  app.require_subcommand(1);
+  app.fallthrough();  // --json, -v and -q may also follow the subcommand
+  GlobalOptions global;
+  app.add_option("--json", global.json, "also write the result as JSON to FILE ('-': stdout)")
+      ->type_name("FILE");
+  app.add_flag("-v,--verbose", global.verbose, "show debug messages");
+  app.add_flag("-q,--quiet", global.quiet, "show only warnings and errors");
+
+  const Command plugins = add_plugins_command(app, global);
+  const Command check = add_check_command(app, global);
+  const Command demo = add_demo_command(app, global);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kInvalidInput;
+  }
+  seamtrack::host::configure_logging(global.verbose ? seamtrack::LogLevel::debug
+                                     : global.quiet ? seamtrack::LogLevel::warn
+                                                    : seamtrack::LogLevel::info);
+  for (const auto& [name, command] :
+       {std::pair{"plugins", plugins}, std::pair{"check", check}, std::pair{"demo", demo}})
+    if (app.got_subcommand(name)) return command();
+  return kInvalidInput;
+}

@@ -1,0 +1,17 @@
+// Loading a manifest for a command: diagnostics printed and turned into JSON the same way everywhere.
+#pragma once
+
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "output.hpp"
+#include "seamtrack/host/manifest.hpp"
+
+namespace seamtrack::cli {
+
+// Prints every diagnostic ("file:line:col: path: message") and what to do next; returns the JSON
+// form: {"valid", "errors": [{"path", "line", "column", "message"}], "cell", "components"}.
+nlohmann::json report_manifest(const host::ManifestCheck& check);
+
+}  // namespace seamtrack::cli

@@ -1,0 +1,56 @@
+# libseamtrack: the SDK (installed headers in include/seamtrack/) and the framework behind it.
+configure_file(include/seamtrack/version.hpp.in
+               ${PROJECT_BINARY_DIR}/generated/include/seamtrack/version.hpp @ONLY)
+
+add_library(seamtrack_framework SHARED
+  src/sdk/component.cpp
+  src/sdk/error.cpp
+  src/sdk/options.cpp
+  src/sdk/params.cpp
+  src/sdk/pose.cpp
+  src/sdk/time.cpp
+  src/host/cell.cpp
+  src/host/conformance.cpp
+  src/host/instance.cpp
+  src/host/logging.cpp
+  src/host/manifest.cpp
+  src/host/plugin_library.cpp
+  src/host/plugin_registry.cpp
+  src/host/text.cpp)
+add_library(seamtrack::sdk ALIAS seamtrack_framework)
+set_target_properties(seamtrack_framework PROPERTIES
+  OUTPUT_NAME seamtrack
+  EXPORT_NAME sdk
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_compile_features(seamtrack_framework PUBLIC cxx_std_20)
+target_include_directories(seamtrack_framework
+  PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE
+    ${CMAKE_CURRENT_SOURCE_DIR}/internal)
+target_link_libraries(seamtrack_framework
+  PUBLIC Eigen3::Eigen fmt::fmt
+  PRIVATE yaml-cpp spdlog::spdlog ${CMAKE_DL_LIBS})
+target_compile_definitions(seamtrack_framework PRIVATE
+  SEAMTRACK_BUILD_LIB_DIR="${PROJECT_BINARY_DIR}/lib"
+  SEAMTRACK_BUILD_PLUGIN_DIR="${SEAMTRACK_PLUGIN_OUTPUT_DIR}")
+
+# In-tree consumers (apps, tests) also use the framework's internal headers; these are not installed.
+add_library(seamtrack_host INTERFACE)
+target_include_directories(seamtrack_host INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/internal)
+target_link_libraries(seamtrack_host INTERFACE seamtrack_framework yaml-cpp spdlog::spdlog)
+
+install(TARGETS seamtrack_framework EXPORT seamtrackTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/seamtrack DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp")
+install(FILES ${PROJECT_BINARY_DIR}/generated/include/seamtrack/version.hpp
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/seamtrack)
+
+if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

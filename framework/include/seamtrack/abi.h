@@ -1,0 +1,109 @@
+/* seamtrack plugin ABI: the one door of every plugin library.
+ *
+ * A plugin library exports exactly one symbol, `seamtrack_plugin_descriptor`, an `extern "C"` function
+ * returning a pointer to a static, immutable descriptor. The host calls it right after
+ * dlopen(RTLD_NOW | RTLD_LOCAL) and checks, before any other plugin code runs:
+ *   - struct_size >= the size of the version-1 descriptor,
+ *   - abi_version == SEAMTRACK_ABI_VERSION (breaking changes bump this),
+ *   - api_version <= the host's SEAMTRACK_API_VERSION (additions bump this; a plugin built against a
+ *     newer API may call what this host lacks),
+ *   - stdlib_tag equal to the host's (the instance interfaces are C++ classes),
+ *   - a known kind and a name without path characters.
+ * This header is plain C so that the layout is unambiguous; fields are only ever appended.
+ * Plugin authors do not fill it by hand: SEAMTRACK_PLUGIN() in <seamtrack/plugin.hpp> does.
+ */
+#pragma once
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Breaking layout or semantic change of anything crossing the boundary. */
+#define SEAMTRACK_ABI_VERSION 1u
+/* Backwards-compatible additions (new capability interfaces, appended fields). */
+#define SEAMTRACK_API_VERSION 1u
+
+#define SEAMTRACK_DESCRIPTOR_SYMBOL "seamtrack_plugin_descriptor"
+
+#if defined(_WIN32)
+#define SEAMTRACK_PLUGIN_EXPORT __declspec(dllexport)
+#else
+#define SEAMTRACK_PLUGIN_EXPORT __attribute__((visibility("default")))
+#endif
+
+typedef enum seamtrack_kind {
+  SEAMTRACK_KIND_SENSOR = 1,
+  SEAMTRACK_KIND_ROBOT_LINK = 2,
+  SEAMTRACK_KIND_DETECTOR = 3,
+  SEAMTRACK_KIND_OPTIMISER = 4
+} seamtrack_kind;
+
+typedef enum seamtrack_param_type {
+  SEAMTRACK_PARAM_BOOL = 1,
+  SEAMTRACK_PARAM_INTEGER = 2,
+  SEAMTRACK_PARAM_NUMBER = 3,
+  SEAMTRACK_PARAM_STRING = 4,
+  SEAMTRACK_PARAM_NUMBER_LIST = 5
+} seamtrack_param_type;
+
+/* One declared parameter. Defaults and bounds are typed; the host validates manifests against them. */
+typedef struct seamtrack_param_spec {
+  const char* name;        /* [a-z][a-z0-9_]*, unique within the plugin */
+  uint32_t type;           /* seamtrack_param_type */
+  const char* unit;        /* "mm", "deg", "Hz", ... or "" when dimensionless */
+  uint32_t has_default;    /* 0: the manifest must set it */
+  double default_number;   /* BOOL (0/1), INTEGER (integral value) and NUMBER defaults */
+  const char* default_string;   /* STRING default */
+  const double* default_list;   /* NUMBER_LIST default */
+  uint32_t default_list_size;
+  double minimum;          /* inclusive bounds for INTEGER, NUMBER and every NUMBER_LIST element; */
+  double maximum;          /* -HUGE_VAL / HUGE_VAL when unbounded */
+  uint32_t list_size;      /* NUMBER_LIST: required element count, 0 for any */
+  const char* choices;     /* STRING: allowed values separated by '|', NULL for any */
+  const char* description; /* one sentence, shown by `seamtrack plugins` */
+} seamtrack_param_spec;
+
+/* Where a plugin's log lines go; the host prefixes each with the instance's manifest id. */
+typedef struct seamtrack_log_sink {
+  void* context;
+  void (*write)(void* context, int level, const char* message, size_t length);
+} seamtrack_log_sink;
+
+typedef struct seamtrack_create_context {
+  uint32_t struct_size;
+  const char* instance_id; /* the manifest id, e.g. "r1" */
+  seamtrack_log_sink log;
+} seamtrack_create_context;
+
+/* The first five fields (struct_size .. name) are frozen across every ABI version, so that any host
+ * can name and refuse any plugin, however old or new. */
+typedef struct seamtrack_descriptor {
+  uint32_t struct_size;
+  uint32_t abi_version;
+  uint32_t api_version;
+  uint32_t kind; /* seamtrack_kind */
+  const char* name;
+  const char* vendor;
+  const char* plugin_version;
+  const char* sdk_version;  /* SDK the plugin was built against, "major.minor.patch" */
+  const char* compiler;     /* informative, e.g. "GCC 12.2.0" */
+  const char* stdlib_tag;   /* must equal the host's, e.g. "libstdc++/cxx11-abi" */
+  const char* description;
+  const seamtrack_param_spec* params;
+  uint32_t param_count;
+  /* Returns a new instance (a seamtrack::Component* of the declared kind) or NULL, writing a
+   * NUL-terminated reason into error (capacity bytes). Never throws. */
+  void* (*create)(const seamtrack_create_context* context, char* error, size_t error_capacity);
+  /* Frees an instance returned by create. Never throws. */
+  void (*destroy)(void* instance);
+} seamtrack_descriptor;
+
+typedef const seamtrack_descriptor* (*seamtrack_descriptor_fn)(uint32_t host_abi,
+                                                               uint32_t host_api);
+
+#ifdef __cplusplus
+}
+#endif

@@ -1,0 +1,148 @@
+// Managed plugin instances: the framework's side of the lifecycle. An Instance owns one object
+// created by a plugin, keeps its library loaded, enforces the state machine of component.hpp, and
+// converts every exception thrown by plugin code into an Error naming the manifest id.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "seamtrack/capabilities/motion.hpp"
+#include "seamtrack/component.hpp"
+#include "seamtrack/detector.hpp"
+#include "seamtrack/host/plugin_library.hpp"
+#include "seamtrack/optimiser.hpp"
+#include "seamtrack/robot_link.hpp"
+#include "seamtrack/sensor.hpp"
+
+namespace seamtrack::host {
+
+class Instance {
+ public:
+  virtual ~Instance();
+  Instance(const Instance&) = delete;
+  Instance& operator=(const Instance&) = delete;
+
+  [[nodiscard]] const std::string& id() const { return *id_; }
+  [[nodiscard]] Kind kind() const { return library_->info().kind; }
+  [[nodiscard]] State state() const { return state_; }
+  [[nodiscard]] const PluginInfo& plugin() const { return library_->info(); }
+  // The library, shared: an instance keeps it loaded.
+  [[nodiscard]] const std::shared_ptr<PluginLibrary>& library() const { return library_; }
+
+  // unconfigured -> inactive. `params` must have been validated against the plugin's schema.
+  Status configure(const ParamSet& params);
+  Status activate();    // inactive -> active
+  Status deactivate();  // active -> inactive
+  Status cleanup();     // inactive -> unconfigured
+  Status shutdown();    // any -> finalized (idempotent)
+  Status recover();     // error -> unconfigured (or finalized when the plugin cannot recover)
+
+  // The capability interface, or nullptr when the plugin does not offer it.
+  template <class Capability>
+  Capability* capability() const {
+    void* p = query(Capability::capability_id);
+    return static_cast<Capability*>(p);
+  }
+
+ protected:
+  // Use instantiate() instead. `id` is heap-held because the plugin's log sink points to it.
+  Instance(std::shared_ptr<PluginLibrary> library, std::unique_ptr<const std::string> id,
+           Component* component);
+  template <class Derived>
+  friend Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary>,
+                                                      std::string);
+
+  // ok when the state is one of `allowed`; otherwise invalid_state:
+  // "robot-link `r1` in inactive state trying move_linear() requiring active".
+  [[nodiscard]] Status require(std::string_view call, std::initializer_list<State> allowed) const;
+
+  // Runs plugin code. An exception becomes an Error (plugin_failure, source = id) and moves the
+  // instance to the error state.
+  template <class F>
+  auto guarded(std::string_view call, F&& f) -> decltype(f());
+
+  [[nodiscard]] Component& component() const { return *component_; }
+
+ private:
+  void* query(std::string_view capability_id) const;
+  Status transition(std::string_view call, std::initializer_list<State> from,
+                    Status (Component::*callback)(), State to);
+  [[nodiscard]] Error caught(std::string_view call, std::string_view what);
+
+  std::shared_ptr<PluginLibrary> library_;
+  std::unique_ptr<const std::string> id_;
+  Component* component_;
+  State state_ = State::unconfigured;
+};
+
+class RobotLinkInstance : public Instance {
+ public:
+  using Interface = RobotLink;
+  // States: inactive, active.
+  Result<TimedPose> read_pose();
+  // Motion capability; all three require the active state.
+  [[nodiscard]] bool has_motion() const { return capability<Motion>() != nullptr; }
+  Status move_linear(const Pose& target, double speed_mm_s);
+  Result<bool> is_moving();
+  Status stop();
+
+ protected:
+  using Instance::Instance;
+  template <class Derived>
+  friend Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary>,
+                                                      std::string);
+
+ private:
+  RobotLink& link() const { return static_cast<RobotLink&>(component()); }
+  Result<Motion*> motion(std::string_view call) const;
+};
+
+class SensorInstance : public Instance {
+ public:
+  using Interface = Sensor;
+  Result<Profile> next_profile(Duration timeout);  // active
+
+ protected:
+  using Instance::Instance;
+  template <class Derived>
+  friend Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary>,
+                                                      std::string);
+};
+
+class DetectorInstance : public Instance {
+ public:
+  using Interface = Detector;
+  Result<Detection> detect(const Scan& scan);  // active
+
+ protected:
+  using Instance::Instance;
+  template <class Derived>
+  friend Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary>,
+                                                      std::string);
+};
+
+class OptimiserInstance : public Instance {
+ public:
+  using Interface = Optimiser;
+  bool accepts(std::string_view problem_type);  // any state but finalized
+  Result<Summary> optimise(Problem& problem);   // active; refuses problems it does not accept
+
+ protected:
+  using Instance::Instance;
+  template <class Derived>
+  friend Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary>,
+                                                      std::string);
+};
+
+// Creates an instance of `library` under the manifest id `id` through the plugin's create
+// function. Refused when the library's kind is not Derived's, when create throws or returns null.
+template <class Derived>
+Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary> library,
+                                             std::string id);
+
+// The instance type for a kind, without knowing it statically (the conformance kit).
+Result<std::unique_ptr<Instance>> instantiate_any(std::shared_ptr<PluginLibrary> library,
+                                                  std::string id);
+
+}  // namespace seamtrack::host

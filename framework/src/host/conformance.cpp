@@ -1,0 +1,183 @@
+#include "seamtrack/host/conformance.hpp"
+
+#include <fmt/format.h>
+
+#include "seamtrack/host/instance.hpp"
+#include "seamtrack/host/manifest.hpp"
+
+namespace seamtrack::host {
+namespace {
+
+constexpr std::string_view kNoSuchProblem = "seamtrack.conformance.no-such-problem";
+constexpr std::string_view kNoSuchCapability = "seamtrack.conformance.no-such-capability";
+
+struct UnknownCapability {
+  static constexpr std::string_view capability_id = kNoSuchCapability;
+};
+
+class NoSuchProblem final : public Problem {
+ public:
+  [[nodiscard]] std::string_view type() const override { return kNoSuchProblem; }
+};
+
+class Kit {
+ public:
+  explicit Kit(ConformanceReport& report) : report_(report) {}
+
+  bool record(std::string name, bool passed, std::string detail) {
+    report_.checks.push_back({std::move(name), passed, std::move(detail)});
+    return passed;
+  }
+  bool expect_ok(std::string name, const Status& s) {
+    return record(std::move(name), s.ok(), s.ok() ? "ok" : s.error().what());
+  }
+  // The framework must refuse with invalid_state and leave the state as it was.
+  bool expect_refused(std::string name, const Status& s, const Instance& instance, State before) {
+    if (s.ok()) return record(std::move(name), false, "was accepted, but the state forbids it");
+    if (s.error().code != ErrorCode::invalid_state)
+      return record(std::move(name), false, "refused with the wrong code: " + s.error().what());
+    if (instance.state() != before)
+      return record(std::move(name), false,
+                    fmt::format("state changed to {}", to_string(instance.state())));
+    return record(std::move(name), true, s.error().message);
+  }
+
+ private:
+  ConformanceReport& report_;
+};
+
+// The kind's main call; `timeout` keeps a sensor without data from blocking the kit.
+Status kind_call(Instance& instance) {
+  if (auto* robot = dynamic_cast<RobotLinkInstance*>(&instance)) {
+    auto r = robot->read_pose();
+    return r ? Status() : Status(r.error());
+  }
+  if (auto* sensor = dynamic_cast<SensorInstance*>(&instance)) {
+    auto r = sensor->next_profile(std::chrono::milliseconds(200));
+    if (!r && r.error().code == ErrorCode::timeout) return {};  // no data is a valid answer
+    return r ? Status() : Status(r.error());
+  }
+  if (auto* detector = dynamic_cast<DetectorInstance*>(&instance)) {
+    auto r = detector->detect(Scan{});
+    return r ? Status() : Status(r.error());
+  }
+  if (auto* optimiser = dynamic_cast<OptimiserInstance*>(&instance)) {
+    NoSuchProblem problem;
+    auto r = optimiser->optimise(problem);
+    if (!r && r.error().code == ErrorCode::invalid_argument) return {};  // refused: correct
+    if (r) return make_error(ErrorCode::plugin_failure, "accepted a problem type it cannot know");
+    return r.error();
+  }
+  return make_error(ErrorCode::internal, "unknown instance type");
+}
+
+// A call that is only allowed when active, to check the refusal in other states.
+Status active_only_call(Instance& instance) {
+  auto* robot = dynamic_cast<RobotLinkInstance*>(&instance);
+  if (robot != nullptr && robot->has_motion()) return robot->stop();
+  return kind_call(instance);
+}
+
+std::string_view active_only_name(const Instance& instance) {
+  if (const auto* robot = dynamic_cast<const RobotLinkInstance*>(&instance))
+    return robot->has_motion() ? "stop()" : "read_pose()";
+  switch (instance.kind()) {
+    case Kind::sensor: return "next_profile()";
+    case Kind::detector: return "detect()";
+    case Kind::optimiser: return "optimise()";
+    case Kind::robot_link: break;
+  }
+  return "read_pose()";
+}
+
+void run_lifecycle(Kit& kit, Instance& instance, const ParamSet& params) {
+  const std::string call = std::string(active_only_name(instance));
+  // Unconfigured: nothing but configure and shutdown is allowed.
+  kit.expect_refused("unconfigured: refuses activate()", instance.activate(), instance,
+                     State::unconfigured);
+  kit.expect_refused("unconfigured: refuses " + call, active_only_call(instance), instance,
+                     State::unconfigured);
+  if (!kit.expect_ok("lifecycle: configure", instance.configure(params))) return;
+  kit.expect_refused("inactive: refuses configure()", instance.configure(params), instance,
+                     State::inactive);
+  if (instance.kind() != Kind::robot_link || dynamic_cast<RobotLinkInstance&>(instance).has_motion())
+    kit.expect_refused("inactive: refuses " + call, active_only_call(instance), instance,
+                       State::inactive);
+  if (!kit.expect_ok("lifecycle: activate", instance.activate())) return;
+  kit.expect_refused("active: refuses activate()", instance.activate(), instance, State::active);
+  kit.expect_refused("active: refuses cleanup()", instance.cleanup(), instance, State::active);
+  const Status main_call = kind_call(instance);
+  kit.record("active: " + std::string(to_string(instance.kind())) + " call returns without throwing",
+             instance.state() == State::active,
+             main_call.ok() ? "ok" : "returned an error value: " + main_call.error().what());
+  if (!kit.expect_ok("lifecycle: deactivate", instance.deactivate())) return;
+  if (!kit.expect_ok("lifecycle: cleanup", instance.cleanup())) return;
+  if (!kit.expect_ok("lifecycle: configure again after cleanup", instance.configure(params))) return;
+  if (!kit.expect_ok("lifecycle: activate again", instance.activate())) return;
+  kit.expect_ok("lifecycle: shutdown from active", instance.shutdown());
+  kit.record("lifecycle: finalized after shutdown", instance.state() == State::finalized,
+             std::string(to_string(instance.state())));
+  kit.expect_refused("finalized: refuses configure()", instance.configure(params), instance,
+                     State::finalized);
+}
+
+}  // namespace
+
+bool ConformanceReport::passed() const {
+  if (!plugin || checks.empty()) return false;
+  for (const auto& c : checks)
+    if (!c.passed) return false;
+  return true;
+}
+
+ConformanceReport check_plugin(const std::filesystem::path& file, const YAML::Node& params) {
+  ConformanceReport report;
+  report.file = file;
+  Kit kit(report);
+  auto library = PluginLibrary::open(file);
+  if (!kit.record("descriptor: accepted by the host", library.ok(),
+                  library ? fmt::format("{} {} ({}), ABI {} API {}, SDK {}, {}",
+                                        (*library)->info().name, (*library)->info().version,
+                                        to_string((*library)->info().kind),
+                                        (*library)->info().abi_version,
+                                        (*library)->info().api_version,
+                                        (*library)->info().sdk_version,
+                                        (*library)->info().stdlib_tag)
+                          : library.error().message))
+    return report;
+  report.plugin = (*library)->info();
+  const PluginInfo& info = *report.plugin;
+  kit.record("schema: every parameter typed, described and with a valid default", true,
+             fmt::format("{} parameters", info.params.size()));
+
+  std::vector<Diagnostic> diagnostics;
+  const ParamSet resolved = validate_params(params, info, "params", {}, diagnostics);
+  std::vector<std::string> problems;
+  for (const auto& d : diagnostics) problems.push_back(d.path + ": " + d.message);
+  if (!kit.record("schema: parameters for the check are valid", diagnostics.empty(),
+                  diagnostics.empty() ? "defaults and --params accepted"
+                                      : fmt::format("{}; pass the required ones with --params FILE",
+                                                    fmt::join(problems, "; "))))
+    return report;
+
+  for (int round = 1; round <= 2; ++round) {
+    auto instance = instantiate_any(*library, "conformance");
+    if (!kit.record(fmt::format("create/destroy: round {}", round), instance.ok(),
+                    instance ? "created" : instance.error().message))
+      return report;
+    if (round == 2) break;  // destroyed unconfigured at the end of the scope
+  }
+  auto instance = instantiate_any(*library, "conformance");
+  if (!instance) return report;
+  Instance& i = **instance;
+  kit.record("capabilities: an unknown id answers null, a known one the same pointer each time",
+             i.capability<UnknownCapability>() == nullptr &&
+                 i.capability<Motion>() == i.capability<Motion>(),
+             i.capability<Motion>() != nullptr ? "offers motion" : "no optional capabilities");
+  run_lifecycle(kit, i, resolved);
+  kit.record("no exception escaped the plugin", i.state() != State::error,
+             fmt::format("final state {}", to_string(i.state())));
+  return report;
+}
+
+}  // namespace seamtrack::host

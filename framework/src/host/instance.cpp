@@ -1,0 +1,260 @@
+#include "seamtrack/host/instance.hpp"
+
+#include <cxxabi.h>
+
+#include <array>
+#include <exception>
+#include <typeinfo>
+
+#include <fmt/format.h>
+
+#include "seamtrack/host/logging.hpp"
+
+namespace seamtrack::host {
+namespace {
+
+std::string state_list(std::initializer_list<State> states) {
+  std::vector<std::string_view> names;
+  for (State s : states) names.push_back(to_string(s));
+  return fmt::format("{}", fmt::join(names, " or "));
+}
+
+std::string demangled(const std::type_info* type) {
+  if (type == nullptr) return "an unknown exception";
+  int status = 0;
+  char* name = abi::__cxa_demangle(type->name(), nullptr, nullptr, &status);
+  std::string out = (status == 0 && name != nullptr) ? name : type->name();
+  std::free(name);
+  return out;
+}
+
+}  // namespace
+
+Instance::Instance(std::shared_ptr<PluginLibrary> library, std::unique_ptr<const std::string> id,
+                   Component* component)
+    : library_(std::move(library)), id_(std::move(id)), component_(component) {}
+
+Instance::~Instance() {
+  if (state_ != State::finalized) {
+    if (Status s = shutdown(); !s)
+      host_logger().warn("{}", s.error().what());
+  }
+  // The plugin frees what it allocated; library_ is released after this, unloading it when this
+  // was its last instance.
+  library_->descriptor().destroy(component_);
+}
+
+Status Instance::require(std::string_view call, std::initializer_list<State> allowed) const {
+  for (State s : allowed)
+    if (s == state_) return {};
+  return make_error(ErrorCode::invalid_state,
+                    fmt::format("{} `{}` in {} state trying {}() requiring {}", to_string(kind()),
+                                id(), to_string(state_), call, state_list(allowed)),
+                    id());
+}
+
+Error Instance::caught(std::string_view call, std::string_view what) {
+  state_ = State::error;
+  return make_error(ErrorCode::plugin_failure,
+                    fmt::format("plugin `{}` threw {} in {}(); the instance is now in the error "
+                                "state (recover() or shutdown())",
+                                plugin().name, what, call),
+                    id());
+}
+
+template <class F>
+auto Instance::guarded(std::string_view call, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const std::exception& e) {
+    return caught(call, fmt::format("{}(\"{}\")", demangled(&typeid(e)), e.what()));
+  } catch (...) {
+    return caught(call, demangled(abi::__cxa_current_exception_type()));
+  }
+}
+
+Status Instance::transition(std::string_view call, std::initializer_list<State> from,
+                            Status (Component::*callback)(), State to) {
+  if (Status s = require(call, from); !s) return s;
+  Status result = guarded(call, [&] { return (component_->*callback)(); });
+  if (state_ == State::error) return result;  // it threw
+  if (!result) return result.error().with_source(id());
+  state_ = to;
+  return {};
+}
+
+Status Instance::configure(const ParamSet& params) {
+  if (Status s = require("configure", {State::unconfigured}); !s) return s;
+  Status result = guarded("configure", [&] { return component_->on_configure(params); });
+  if (state_ == State::error) return result;
+  if (!result) return result.error().with_source(id());
+  state_ = State::inactive;
+  return {};
+}
+
+Status Instance::activate() {
+  return transition("activate", {State::inactive}, &Component::on_activate, State::active);
+}
+Status Instance::deactivate() {
+  return transition("deactivate", {State::active}, &Component::on_deactivate, State::inactive);
+}
+Status Instance::cleanup() {
+  return transition("cleanup", {State::inactive}, &Component::on_cleanup, State::unconfigured);
+}
+
+Status Instance::shutdown() {
+  if (state_ == State::finalized) return {};
+  Status result = guarded("shutdown", [&] { return component_->on_shutdown(); });
+  state_ = State::finalized;  // whatever the plugin said, it is not used again
+  if (!result) return result.error().with_source(id());
+  return {};
+}
+
+Status Instance::recover() {
+  if (Status s = require("recover", {State::error}); !s) return s;
+  Status result = guarded("recover", [&] { return component_->on_error(); });
+  state_ = result ? State::unconfigured : State::finalized;
+  if (!result) return result.error().with_source(id());
+  return {};
+}
+
+void* Instance::query(std::string_view capability_id) const {
+  try {
+    return component_->query_capability(capability_id);
+  } catch (...) {
+    return nullptr;  // query_capability is noexcept by contract; be safe with old plugins
+  }
+}
+
+// --- robot link -----------------------------------------------------------------------------------
+
+Result<TimedPose> RobotLinkInstance::read_pose() {
+  if (Status s = require("read_pose", {State::inactive, State::active}); !s) return s.error();
+  return guarded("read_pose", [&] { return link().read_pose(); });
+}
+
+Result<Motion*> RobotLinkInstance::motion(std::string_view call) const {
+  // Motion is only possible when the link is active.
+  if (Status s = require(call, {State::active}); !s) return s.error();
+  Motion* m = capability<Motion>();
+  if (m == nullptr)
+    return make_error(ErrorCode::not_found,
+                      fmt::format("robot link `{}` (plugin `{}`) has no motion capability ({}); "
+                                  "use a plugin that offers it",
+                                  id(), plugin().name, Motion::capability_id),
+                      id());
+  return m;
+}
+
+Status RobotLinkInstance::move_linear(const Pose& target, double speed_mm_s) {
+  auto m = motion("move_linear");
+  if (!m) return m.error();
+  return guarded("move_linear", [&] { return (*m)->move_linear(target, speed_mm_s); });
+}
+
+Result<bool> RobotLinkInstance::is_moving() {
+  auto m = motion("is_moving");
+  if (!m) return m.error();
+  return guarded("is_moving", [&] { return (*m)->is_moving(); });
+}
+
+Status RobotLinkInstance::stop() {
+  auto m = motion("stop");
+  if (!m) return m.error();
+  return guarded("stop", [&] { return (*m)->stop(); });
+}
+
+// --- sensor, detector, optimiser ------------------------------------------------------------------
+
+Result<Profile> SensorInstance::next_profile(Duration timeout) {
+  if (Status s = require("next_profile", {State::active}); !s) return s.error();
+  return guarded("next_profile",
+                 [&] { return static_cast<Sensor&>(component()).next_profile(timeout); });
+}
+
+Result<Detection> DetectorInstance::detect(const Scan& scan) {
+  if (Status s = require("detect", {State::active}); !s) return s.error();
+  return guarded("detect", [&] { return static_cast<Detector&>(component()).detect(scan); });
+}
+
+bool OptimiserInstance::accepts(std::string_view problem_type) {
+  if (state() == State::finalized) return false;
+  auto r = guarded("accepts", [&]() -> Result<bool> {
+    return static_cast<Optimiser&>(component()).accepts(problem_type);
+  });
+  return r && *r;
+}
+
+Result<Summary> OptimiserInstance::optimise(Problem& problem) {
+  if (Status s = require("optimise", {State::active}); !s) return s.error();
+  if (!accepts(problem.type()))
+    return make_error(ErrorCode::invalid_argument,
+                      fmt::format("optimiser `{}` (plugin `{}`) does not solve problems of type `{}`",
+                                  id(), plugin().name, problem.type()),
+                      id());
+  return guarded("optimise",
+                 [&] { return static_cast<Optimiser&>(component()).optimise(problem); });
+}
+
+// --- creation -------------------------------------------------------------------------------------
+
+template <class Derived>
+Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary> library,
+                                             std::string id) {
+  const PluginInfo& info = library->info();
+  constexpr Kind wanted = Derived::Interface::kind;
+  if (info.kind != wanted)
+    return make_error(ErrorCode::incompatible,
+                      fmt::format("plugin `{}` is a {}, but a {} is needed here", info.name,
+                                  to_string(info.kind), to_string(wanted)),
+                      id);
+  auto held_id = std::make_unique<const std::string>(std::move(id));
+  seamtrack_create_context context{sizeof(seamtrack_create_context), held_id->c_str(),
+                                   plugin_log_sink(held_id.get())};
+  std::array<char, 512> reason{};
+  void* created = nullptr;
+  try {
+    created = library->descriptor().create(&context, reason.data(), reason.size());
+  } catch (const std::exception& e) {
+    // A hand-written create that lets an exception escape: refuse it like one that returns null.
+    fmt::format_to_n(reason.data(), reason.size() - 1, "threw {}", e.what());
+  } catch (...) {
+    fmt::format_to_n(reason.data(), reason.size() - 1, "threw a non-standard exception");
+  }
+  if (created == nullptr) {
+    const std::string why = reason[0] != '\0' ? std::string(reason.data())
+                                              : std::string("it returned null without a reason");
+    return make_error(ErrorCode::plugin_failure,
+                      fmt::format("plugin `{}` ({}) failed to create an instance: {}", info.name,
+                                  info.file.string(), why),
+                      *held_id);
+  }
+  auto* component = static_cast<Component*>(created);
+  return std::unique_ptr<Derived>(new Derived(std::move(library), std::move(held_id), component));
+}
+
+template Result<std::unique_ptr<RobotLinkInstance>> instantiate(std::shared_ptr<PluginLibrary>,
+                                                                std::string);
+template Result<std::unique_ptr<SensorInstance>> instantiate(std::shared_ptr<PluginLibrary>,
+                                                             std::string);
+template Result<std::unique_ptr<DetectorInstance>> instantiate(std::shared_ptr<PluginLibrary>,
+                                                               std::string);
+template Result<std::unique_ptr<OptimiserInstance>> instantiate(std::shared_ptr<PluginLibrary>,
+                                                                std::string);
+
+Result<std::unique_ptr<Instance>> instantiate_any(std::shared_ptr<PluginLibrary> library,
+                                                  std::string id) {
+  auto upcast = [](auto r) -> Result<std::unique_ptr<Instance>> {
+    if (!r) return std::move(r).error();
+    return std::unique_ptr<Instance>(std::move(r).value());
+  };
+  switch (library->info().kind) {
+    case Kind::robot_link: return upcast(instantiate<RobotLinkInstance>(library, std::move(id)));
+    case Kind::sensor: return upcast(instantiate<SensorInstance>(library, std::move(id)));
+    case Kind::detector: return upcast(instantiate<DetectorInstance>(library, std::move(id)));
+    case Kind::optimiser: return upcast(instantiate<OptimiserInstance>(library, std::move(id)));
+  }
+  return make_error(ErrorCode::internal, "unknown kind", id);
+}
+
+}  // namespace seamtrack::host

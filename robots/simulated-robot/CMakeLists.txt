@@ -1,0 +1,1 @@
+seamtrack_add_plugin(simulated-robot SOURCES simulated_robot.cpp)
