@@ -42,6 +42,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
   find_package(GTest REQUIRED)
+  include(GoogleTest)
 endif()
 
 include(cmake/SeamtrackPlugin.cmake)

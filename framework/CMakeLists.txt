@@ -11,6 +11,7 @@ add_library(seamtrack_framework SHARED
   src/sdk/time.cpp
   src/host/cell.cpp
   src/host/conformance.cpp
+  src/host/elf_exports.cpp
   src/host/instance.cpp
   src/host/logging.cpp
   src/host/manifest.cpp

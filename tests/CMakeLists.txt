@@ -1,1 +1,2 @@
-
+# Integration, end-to-end and plugin-boundary tests.
+add_subdirectory(fixtures/plugins)

@@ -55,7 +55,7 @@ std::string range_text(const host::ParamInfo& p) {
 int list_plugins(const Output& out, const std::vector<std::string>& extra_dirs, bool details) {
   std::vector<std::filesystem::path> dirs(extra_dirs.begin(), extra_dirs.end());
   host::PluginRegistry registry;
-  registry.scan(host::standard_search_dirs(dirs));
+  registry.scan(host::standard_search_dirs(dirs, "--path"));
   json result{{"plugins", json::array()}, {"refused", json::array()}, {"searched", json::array()}};
   for (const auto& d : registry.searched())
     result["searched"].push_back({{"dir", d.dir.string()}, {"origin", d.origin}});

@@ -6,5 +6,4 @@ add_executable(framework_tests
   pose_test.cpp
   text_test.cpp)
 target_link_libraries(framework_tests PRIVATE seamtrack_host GTest::gtest_main)
-include(GoogleTest)
 gtest_discover_tests(framework_tests DISCOVERY_TIMEOUT 60)

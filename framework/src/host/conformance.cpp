@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "seamtrack/host/elf_exports.hpp"
 #include "seamtrack/host/instance.hpp"
 #include "seamtrack/host/manifest.hpp"
 
@@ -121,6 +122,28 @@ void run_lifecycle(Kit& kit, Instance& instance, const ParamSet& params) {
                      State::finalized);
 }
 
+// Hidden visibility: the descriptor must be the library's only export of its own (standard-library
+// template instances are exported by the compiler whatever the flags say).
+void check_exports(Kit& kit, const std::filesystem::path& file) {
+  auto symbols = exported_symbols(file);
+  if (!symbols) {
+    kit.record("exports: only the descriptor", false, symbols.error().message);
+    return;
+  }
+  std::vector<std::string> extra;
+  for (const auto& s : *symbols)
+    if (s != SEAMTRACK_DESCRIPTOR_SYMBOL && !is_standard_library_symbol(s) && s != "_init" &&
+        s != "_fini")
+      extra.push_back(s);
+  const std::size_t shown = std::min<std::size_t>(extra.size(), 5);
+  kit.record("exports: only the descriptor", extra.empty(),
+             extra.empty() ? std::string(SEAMTRACK_DESCRIPTOR_SYMBOL)
+                           : fmt::format("{} other symbols, e.g. {}; build with "
+                                         "-fvisibility=hidden (seamtrack_add_plugin does)",
+                                         extra.size(),
+                                         fmt::join(extra.begin(), extra.begin() + shown, ", ")));
+}
+
 }  // namespace
 
 bool ConformanceReport::passed() const {
@@ -147,8 +170,7 @@ ConformanceReport check_plugin(const std::filesystem::path& file, const YAML::No
     return report;
   report.plugin = (*library)->info();
   const PluginInfo& info = *report.plugin;
-  kit.record("schema: every parameter typed, described and with a valid default", true,
-             fmt::format("{} parameters", info.params.size()));
+  check_exports(kit, file);
 
   std::vector<Diagnostic> diagnostics;
   const ParamSet resolved = validate_params(params, info, "params", {}, diagnostics);

@@ -33,7 +33,8 @@ fs::path framework_library_dir() {
 
 }  // namespace
 
-std::vector<SearchDir> standard_search_dirs(const std::vector<fs::path>& manifest_dirs) {
+std::vector<SearchDir> standard_search_dirs(const std::vector<fs::path>& first_dirs,
+                                            std::string_view first_origin) {
   std::vector<SearchDir> dirs;
   auto add = [&](fs::path dir, std::string origin) {
     if (dir.empty()) return;
@@ -42,7 +43,7 @@ std::vector<SearchDir> standard_search_dirs(const std::vector<fs::path>& manifes
       if (d.dir == dir) return;
     dirs.push_back({std::move(dir), std::move(origin)});
   };
-  for (const auto& d : manifest_dirs) add(d, "manifest");
+  for (const auto& d : first_dirs) add(d, std::string(first_origin));
   if (const char* env = std::getenv("SEAMTRACK_PLUGIN_PATH"); env != nullptr) {
     std::string_view rest(env);
     while (!rest.empty()) {

@@ -24,10 +24,11 @@ struct Refusal {
   Error error;
 };
 
-// The standard search order: the manifest's plugin_paths (already absolute), then each directory of
+// The standard search order: the manifest's plugin_paths (or --path; `first_origin` says which), then each directory of
 // SEAMTRACK_PLUGIN_PATH (':'-separated), then the build tree when running uninstalled, then the
 // install directory (<libdir>/seamtrack/plugins next to the framework library). Duplicates dropped.
-std::vector<SearchDir> standard_search_dirs(const std::vector<std::filesystem::path>& manifest_dirs);
+std::vector<SearchDir> standard_search_dirs(const std::vector<std::filesystem::path>& first_dirs,
+                                            std::string_view first_origin = "manifest");
 
 class PluginRegistry {
  public:

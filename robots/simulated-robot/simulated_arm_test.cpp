@@ -1,0 +1,117 @@
+#include "simulated_arm.hpp"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+namespace seamtrack::sim {
+namespace {
+
+using namespace std::chrono_literals;
+
+const Timestamp kT0 = Timestamp::from_ns(1'000'000'000);
+
+SimulatedArmOptions noiseless() {
+  SimulatedArmOptions o;
+  o.home = {100, 0, 300, 180, 0, 0};
+  o.repeatability_mm = 0;
+  o.repeatability_deg = 0;
+  return o;
+}
+
+Pose shifted(const Pose& p, double dx, double dy, double dz) {
+  Pose q = p;
+  q.translation() += Eigen::Vector3d(dx, dy, dz);
+  return q;
+}
+
+TEST(SimulatedArmOptions, DefaultsAreValid) { EXPECT_TRUE(SimulatedArmOptions{}.validate().ok()); }
+
+TEST(SimulatedArmOptions, ValidateNamesEveryBrokenField) {
+  SimulatedArmOptions o;
+  o.max_speed_mm_s = 0;
+  o.repeatability_mm = -1;
+  o.home[2] = NAN;
+  const Status s = o.validate();
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().source, "SimulatedArmOptions");
+  EXPECT_NE(s.error().message.find("max_speed_mm_s = 0: must be > 0"), std::string::npos);
+  EXPECT_NE(s.error().message.find("repeatability_mm = -1: must be >= 0"), std::string::npos);
+  EXPECT_NE(s.error().message.find("home[2] = nan: must be finite"), std::string::npos);
+}
+
+TEST(SimulatedArm, StartsAtHome) {
+  SimulatedArm arm(noiseless(), kT0);
+  const YaskawaPose p = to_yaskawa(arm.nominal_at(kT0));
+  EXPECT_NEAR(p.x_mm, 100, 1e-12);
+  EXPECT_NEAR(p.z_mm, 300, 1e-12);
+  EXPECT_NEAR(std::abs(p.rx_deg), 180, 1e-9);
+  EXPECT_FALSE(arm.is_moving(kT0));
+}
+
+TEST(SimulatedArm, MovesInAStraightLineAtTheCommandedSpeed) {
+  SimulatedArm arm(noiseless(), kT0);
+  const Pose home = arm.nominal_at(kT0);
+  const Pose target = shifted(home, 100, 0, 0);
+  ASSERT_TRUE(arm.move_linear(target, 50, kT0).ok());  // 100 mm at 50 mm/s: 2 s
+  EXPECT_TRUE(arm.is_moving(kT0 + 1999ms));
+  EXPECT_FALSE(arm.is_moving(kT0 + 2000ms));
+  EXPECT_NEAR(arm.nominal_at(kT0 + 500ms).translation().x(), 125.0, 1e-9);
+  EXPECT_NEAR(arm.nominal_at(kT0 + 1s).translation().x(), 150.0, 1e-9);
+  EXPECT_NEAR(arm.nominal_at(kT0 + 3s).translation().x(), 200.0, 1e-12);
+  EXPECT_NEAR(arm.nominal_at(kT0 + 1s).translation().y(), 0.0, 1e-12);
+}
+
+TEST(SimulatedArm, ReorientationLimitsTheDuration) {
+  SimulatedArm arm(noiseless(), kT0);  // 90 deg/s
+  Pose target = arm.nominal_at(kT0);
+  target.linear() = target.linear() * Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitZ());
+  ASSERT_TRUE(arm.move_linear(target, 100, kT0).ok());  // no translation, 45 deg: 0.5 s
+  EXPECT_TRUE(arm.is_moving(kT0 + 499ms));
+  EXPECT_FALSE(arm.is_moving(kT0 + 500ms));
+  EXPECT_NEAR(rotation_distance_rad(arm.nominal_at(kT0), arm.nominal_at(kT0 + 250ms)), M_PI / 8,
+              1e-9);
+}
+
+TEST(SimulatedArm, RefusesASecondMoveAndBadSpeeds) {
+  SimulatedArm arm(noiseless(), kT0);
+  const Pose target = shifted(arm.nominal_at(kT0), 0, 10, 0);
+  EXPECT_EQ(arm.move_linear(target, 0, kT0).error().code, ErrorCode::invalid_argument);
+  EXPECT_EQ(arm.move_linear(target, 251, kT0).error().code, ErrorCode::invalid_argument);
+  ASSERT_TRUE(arm.move_linear(target, 10, kT0).ok());
+  EXPECT_EQ(arm.move_linear(target, 10, kT0 + 10ms).error().code, ErrorCode::invalid_state);
+}
+
+TEST(SimulatedArm, StopFreezesWhereItIs) {
+  SimulatedArm arm(noiseless(), kT0);
+  ASSERT_TRUE(arm.move_linear(shifted(arm.nominal_at(kT0), 100, 0, 0), 100, kT0).ok());
+  arm.stop(kT0 + 250ms);
+  EXPECT_FALSE(arm.is_moving(kT0 + 250ms));
+  EXPECT_NEAR(arm.nominal_at(kT0 + 5s).translation().x(), 125.0, 1e-9);
+}
+
+TEST(SimulatedArm, NoiseHasTheConfiguredSigmaAndRepeatsForASeed) {
+  SimulatedArmOptions o = noiseless();
+  o.repeatability_mm = 0.05;
+  o.repeatability_deg = 0.01;
+  SimulatedArm a(o, kT0), b(o, kT0);
+  const Pose nominal = a.nominal_at(kT0);
+  double sum_sq = 0, angle_sq = 0;
+  constexpr int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    const Pose pa = a.measured_at(kT0);
+    const Pose pb = b.measured_at(kT0);
+    ASSERT_EQ(pa.translation(), pb.translation());  // same seed, same sequence
+    sum_sq += (pa.translation() - nominal.translation()).squaredNorm();
+    angle_sq += std::pow(rotation_distance_rad(pa, nominal) * 180 / M_PI, 2);
+  }
+  EXPECT_NEAR(std::sqrt(sum_sq / (3.0 * n)), 0.05, 0.05 * 0.03);   // per-axis sigma
+  EXPECT_NEAR(std::sqrt(angle_sq / (3.0 * n)), 0.01, 0.01 * 0.03);
+  SimulatedArmOptions other = o;
+  other.seed = 2;
+  SimulatedArm c(other, kT0), fresh(o, kT0);
+  EXPECT_NE(c.measured_at(kT0).translation(), fresh.measured_at(kT0).translation());
+}
+
+}  // namespace
+}  // namespace seamtrack::sim
