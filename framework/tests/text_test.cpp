@@ -19,6 +19,9 @@ TEST(ClosestMatch, SuggestsOnlyPlausibleTypos) {
   EXPECT_EQ(closest_match("sensors", keys), "sensor");
   EXPECT_EQ(closest_match("plugin_path", keys), "plugin_paths");
   EXPECT_FALSE(closest_match("weather", keys).has_value());
+  EXPECT_EQ(closest_match("rate", {"pose", "rate_hz", "retries"}), "rate_hz");
+  EXPECT_EQ(closest_match("parameters", {"id", "plugin", "params"}), "params");
+  EXPECT_FALSE(closest_match("colour", {"pose", "rate_hz", "retries"}).has_value());
 }
 
 }  // namespace

@@ -17,6 +17,13 @@ const std::vector<std::string> kTopKeys = {"cell",      "plugin_paths", "robot",
                                            "detectors", "optimisers",   "world"};
 const std::vector<std::string> kEntryKeys = {"id", "plugin", "params"};
 
+// yaml-cpp's Node::operator= assigns content and throws for a missing key's (invalid) node, so
+// children are taken through this: a missing key becomes an undefined node.
+YAML::Node child(const YAML::Node& map, const std::string& key) {
+  const YAML::Node c = map[key];
+  return c.IsDefined() ? c : YAML::Node(YAML::NodeType::Undefined);
+}
+
 SourceMark mark_of(const YAML::Node& node, SourceMark fallback = {}) {
   if (!node.IsDefined()) return fallback;
   const YAML::Mark m = node.Mark();
@@ -108,7 +115,7 @@ void parse_entry(const YAML::Node& node, const std::string& slot, Kind kind, Che
   }
   if (auto plugin = check.scalar(node["plugin"], slot + ".plugin", mark, true)) entry.plugin = *plugin;
   entry.plugin_mark = mark_of(node["plugin"], mark);
-  entry.params = node["params"];
+  entry.params = child(node, "params");
   if (entry.params.IsDefined() && !entry.params.IsNull() && !entry.params.IsMap()) {
     check.error(slot + ".params", mark_of(entry.params, mark),
                 fmt::format("expected a map of parameters, got {}", node_text(entry.params)));
@@ -168,7 +175,7 @@ void parse_root(const YAML::Node& root, const fs::path& file, ManifestCheck& res
   parse_list(root["detectors"], "detectors", Kind::detector, check, ids, m.detectors);
   parse_list(root["optimisers"], "optimisers", Kind::optimiser, check, ids, m.optimisers);
 
-  m.world = root["world"];
+  m.world = child(root, "world");
   if (m.world.IsDefined() && !m.world.IsNull() && !m.world.IsMap())
     check.error("world", mark_of(m.world), "expected a map describing the virtual world");
 }

@@ -20,17 +20,34 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
   return row[b.size()];
 }
 
+namespace {
+
+std::size_t common_prefix(std::string_view a, std::string_view b) {
+  std::size_t n = 0;
+  while (n < a.size() && n < b.size() && a[n] == b[n]) ++n;
+  return n;
+}
+
+// A typo (few edits), a shortened name ("rate" for "rate_hz") or a different ending on the same
+// stem ("parameters" for "params").
+bool plausible(std::string_view word, std::string_view candidate, std::size_t distance) {
+  if (distance <= std::max<std::size_t>(1, word.size() / 3)) return true;
+  const std::size_t shorter = std::min(word.size(), candidate.size());
+  const std::size_t prefix = common_prefix(word, candidate);
+  return shorter >= 3 && (prefix == shorter || (prefix >= 4 && 2 * prefix >= shorter));
+}
+
+}  // namespace
+
 std::optional<std::string> closest_match(std::string_view word,
                                          const std::vector<std::string>& candidates) {
-  const std::size_t limit = std::max<std::size_t>(1, word.size() / 3);
   std::optional<std::string> best;
-  std::size_t best_distance = limit + 1;
+  std::size_t best_distance = 0;
   for (const auto& c : candidates) {
     const std::size_t d = edit_distance(word, c);
-    if (d < best_distance) {
-      best_distance = d;
-      best = c;
-    }
+    if (!plausible(word, c, d) || (best && d >= best_distance)) continue;
+    best_distance = d;
+    best = c;
   }
   return best;
 }

@@ -11,8 +11,9 @@ namespace seamtrack::host {
 // Levenshtein distance.
 std::size_t edit_distance(std::string_view a, std::string_view b);
 
-// The candidate closest to `word` when it is close enough to be a plausible typo
-// (distance <= max(1, |word| / 3)), else nullopt.
+// The candidate closest to `word` (fewest edits) among the plausible ones: a typo (at most
+// max(1, |word| / 3) edits), a shortened name ("rate" for "rate_hz") or the same stem with another
+// ending ("parameters" for "params"); nullopt when none is plausible.
 std::optional<std::string> closest_match(std::string_view word,
                                          const std::vector<std::string>& candidates);
 

@@ -1,0 +1,164 @@
+// The seamtrack program as a user runs it: exit codes, messages, --json.
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "fixture_paths.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using testpaths::kFixtureDir;
+using testpaths::kSeamtrack;
+using testpaths::kSourceDir;
+
+struct CliRun {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Runs `seamtrack <args>` through the shell in a scratch directory.
+CliRun seamtrack(const std::string& args, const std::string& env = "") {
+  static int counter = 0;
+  const fs::path dir = fs::temp_directory_path() / ("seamtrack-cli-" + std::to_string(::getpid()) +
+                                                    "-" + std::to_string(counter++));
+  fs::create_directories(dir);
+  const std::string command = "cd '" + dir.string() + "' && { " + env + " '" + kSeamtrack.string() +
+                              "' " + args + "; } >out.txt 2>err.txt";
+  const int status = std::system(command.c_str());
+  CliRun r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "out.txt"), slurp(dir / "err.txt")};
+  fs::remove_all(dir);
+  return r;
+}
+
+bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+TEST(Cli, VersionNamesTheAbi) {
+  const CliRun r = seamtrack("--version");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_TRUE(has(r.out, "seamtrack 0.1.0 (plugin ABI 1, API 1; libstdc++/cxx11-abi;")) << r.out;
+}
+
+TEST(Cli, HelpShowsExamples) {
+  const CliRun r = seamtrack("--help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_TRUE(has(r.out, "Examples:"));
+  EXPECT_TRUE(has(r.out, "seamtrack check examples/cells/virtual-cell.yaml"));
+  EXPECT_TRUE(has(r.out, "Exit codes: 0 success, 2 invalid input"));
+}
+
+TEST(Cli, BadUsageExitsTwo) {
+  EXPECT_EQ(seamtrack("").code, 2);
+  EXPECT_EQ(seamtrack("frobnicate").code, 2);
+  EXPECT_EQ(seamtrack("check").code, 2);  // MANIFEST missing
+}
+
+TEST(Cli, CheckReportsAllThreeMistakesWithLinesAndExitsTwo) {
+  const std::string file = (kSourceDir / "tests/manifests/three-mistakes.yaml").string();
+  const CliRun r = seamtrack("check '" + file + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(has(r.err, file + ":12:1: detectrs: unknown key `detectrs`; did you mean `detectors`?"))
+      << r.err;
+  EXPECT_TRUE(has(r.err, file + ":9:21: robot.params.max_speed_mm_s: 5000 is above the maximum "
+                                "2000 mm/s"))
+      << r.err;
+  EXPECT_TRUE(has(r.err, file + ":10:11: robot.params.seed: expected an integer, got \"twelve\""))
+      << r.err;
+  EXPECT_TRUE(has(r.out, "3 errors; fix them and run `seamtrack check` again"));
+}
+
+TEST(Cli, CheckJsonListsTheErrors) {
+  const std::string file = (kSourceDir / "tests/manifests/three-mistakes.yaml").string();
+  const CliRun r = seamtrack("check '" + file + "' --json -");
+  EXPECT_EQ(r.code, 2);
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["valid"], false);
+  EXPECT_EQ(j["exit_code"], 2);
+  ASSERT_EQ(j["errors"].size(), 3u);
+  EXPECT_EQ(j["errors"][1]["path"], "robot.params.max_speed_mm_s");
+  EXPECT_EQ(j["errors"][1]["line"], 9);
+}
+
+TEST(Cli, CheckAcceptsTheExampleCell) {
+  const CliRun r = seamtrack("check '" + (kSourceDir / "examples/cells/virtual-cell.yaml").string() +
+                          "' --json result.json && cat result.json");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(has(r.out, "cell `virtual-cell` is valid"));
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  EXPECT_EQ(j["valid"], true);
+  EXPECT_EQ(j["components"][0]["plugin"], "simulated-robot");
+  EXPECT_EQ(j["components"][0]["params"]["seed"], "7");
+}
+
+TEST(Cli, CheckOfAMissingFileExitsTwo) {
+  const CliRun r = seamtrack("check /nonexistent/cell.yaml");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(has(r.err, "/nonexistent/cell.yaml: cannot read the manifest"));
+}
+
+TEST(Cli, PluginsListsFoundAndRefusedAndGoesOn) {
+  const CliRun r = seamtrack("plugins --path '" + kFixtureDir.string() + "' --json -");
+  EXPECT_EQ(r.code, 0);
+  const auto j = nlohmann::json::parse(r.out);
+  std::vector<std::string> names;
+  for (const auto& p : j["plugins"]) names.push_back(p["name"]);
+  EXPECT_NE(std::find(names.begin(), names.end(), "simulated-robot"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "fixture-robot"), names.end());
+  EXPECT_EQ(j["refused"].size(), 10u);
+  EXPECT_TRUE(has(r.err, "refused: " + (kFixtureDir / "broken-wrong-abi.so").string() +
+                             ": plugin ABI 2 (built against SDK 9.0.0) does not match host ABI 1"));
+  EXPECT_EQ(j["searched"][0]["origin"], "--path");
+}
+
+TEST(Cli, PluginsFromTheEnvironmentPath) {
+  const CliRun r = seamtrack("plugins", "SEAMTRACK_PLUGIN_PATH='" + kFixtureDir.string() + "'");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_TRUE(has(r.out, "fixture-optimiser"));
+  EXPECT_TRUE(has(r.out, "(SEAMTRACK_PLUGIN_PATH)"));
+}
+
+TEST(Cli, ConformanceKitFailsABrokenPluginWithExitTwo) {
+  const CliRun r = seamtrack("plugins --check '" + (kFixtureDir / "broken-create-null.so").string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(has(r.out, "FAIL create/destroy: round 1"));
+  EXPECT_TRUE(has(r.out, "DOES NOT CONFORM"));
+}
+
+TEST(Cli, ConformanceKitNeedsRequiredParameters) {
+  const std::string lib = (kFixtureDir / "fixture-detector.so").string();
+  const CliRun without = seamtrack("plugins --check '" + lib + "'");
+  EXPECT_EQ(without.code, 2);
+  EXPECT_TRUE(has(without.out, "missing required parameter `threshold_dn`"));
+  const CliRun with = seamtrack("plugins --check '" + lib + "' --params params.yaml",
+                             "echo 'threshold_dn: 20' > params.yaml &&");
+  EXPECT_EQ(with.code, 0) << with.out;
+  EXPECT_TRUE(has(with.out, "conforms"));
+}
+
+TEST(Cli, DemoRunsTheVirtualCellAndWritesAReport) {
+  const CliRun r = seamtrack("demo --side 10 --speed 100 --json - && cat seamtrack-demo/summary.json >&2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["manifest"]["valid"], true);
+  const auto& run = j["robot_run"];
+  EXPECT_GT(run["samples"].get<int>(), 20);                    // 0.4 s at ~100 Hz
+  EXPECT_LT(run["max_path_deviation_mm"].get<double>(), 0.2);  // sigma 0.02 mm per axis
+  EXPECT_LT(run["final_error_mm"].get<double>(), 0.2);
+  EXPECT_TRUE(has(r.err, "\"robot_run\""));  // the summary file exists
+  EXPECT_TRUE(has(r.err, "[4/4]"));
+}
+
+}  // namespace
