@@ -28,3 +28,33 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/fixture-detector-params.yaml "threshold_d
 add_test(NAME conformance.fixture-detector
          COMMAND seamtrack plugins --check $<TARGET_FILE:fixture-detector>
                  --params ${CMAKE_CURRENT_BINARY_DIR}/fixture-detector-params.yaml)
+
+# Every public SDK header compiles on its own with only the SDK's include path (so no internal
+# header can leak in), and abi.h is valid C.
+file(GLOB_RECURSE sdk_headers RELATIVE ${PROJECT_SOURCE_DIR}/framework/include
+     ${PROJECT_SOURCE_DIR}/framework/include/seamtrack/*.hpp)
+set(header_sources)
+foreach(header ${sdk_headers})
+  string(MAKE_C_IDENTIFIER ${header} stem)
+  set(source ${CMAKE_CURRENT_BINARY_DIR}/headers/${stem}.cpp)
+  file(WRITE ${source} "#include \"${header}\"\n#include \"${header}\"  // include guard\n")
+  list(APPEND header_sources ${source})
+endforeach()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/headers/abi_c.c "#include \"seamtrack/abi.h\"\n")
+add_library(sdk_headers_compile_alone OBJECT ${header_sources} ${CMAKE_CURRENT_BINARY_DIR}/headers/abi_c.c)
+target_include_directories(sdk_headers_compile_alone PRIVATE
+  ${PROJECT_SOURCE_DIR}/framework/include ${PROJECT_BINARY_DIR}/generated/include)
+target_link_libraries(sdk_headers_compile_alone PRIVATE Eigen3::Eigen fmt::fmt)
+set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/headers/abi_c.c PROPERTIES
+  COMPILE_OPTIONS "-std=c99;-pedantic-errors")
+
+# The SDK as a vendor gets it: install, build the example out of tree, load it (slow: a full
+# install and a second CMake project).
+set(example_flags "")
+if(SEAMTRACK_SANITIZE)
+  set(example_flags "-fsanitize=address,undefined -fno-omit-frame-pointer")
+endif()
+add_test(NAME sdk.install_and_build_example
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sdk/install_and_build_example.sh
+                 ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${example_flags})
+set_tests_properties(sdk.install_and_build_example PROPERTIES LABELS slow TIMEOUT 600)

@@ -1,9 +1,12 @@
 # Unit tests of the SDK and the framework, next to their code.
 add_executable(framework_tests
+  elf_exports_test.cpp
   error_test.cpp
   options_test.cpp
   params_test.cpp
   pose_test.cpp
   text_test.cpp)
 target_link_libraries(framework_tests PRIVATE seamtrack_host GTest::gtest_main)
+target_compile_definitions(framework_tests PRIVATE
+  SEAMTRACK_FRAMEWORK_LIBRARY="$<TARGET_FILE:seamtrack_framework>")
 gtest_discover_tests(framework_tests DISCOVERY_TIMEOUT 60)

@@ -57,14 +57,19 @@ Result<std::vector<std::string>> exported_symbols(const std::filesystem::path& l
 bool is_standard_library_symbol(std::string_view m) {
   if (!m.starts_with("_Z")) return false;
   m.remove_prefix(2);
-  // Special names: typeinfo (TI), its name (TS), vtable (TV), guard variables (GV, then Z...).
-  for (std::string_view special : {"TI", "TS", "TV", "GVZ", "GV", "TH", "TW"})
+  // Special names: typeinfo (TI), its name (TS), vtable (TV), guard variables (GV), TLS wrappers.
+  for (std::string_view special : {"TI", "TS", "TV", "GV", "TH", "TW"})
     if (m.starts_with(special)) {
       m.remove_prefix(special.size());
       break;
     }
+  // The global allocation functions (operator new/delete and their placement forms).
+  for (std::string_view op : {"nw", "na", "dl", "da"})
+    if (m.starts_with(op)) return true;
+  if (m.starts_with("Z")) m.remove_prefix(1);  // an entity local to a function: look at the function
   if (m.starts_with("N")) m.remove_prefix(1);
-  while (!m.empty() && (m[0] == 'K' || m[0] == 'V' || m[0] == 'r')) m.remove_prefix(1);
+  while (!m.empty() && (m[0] == 'K' || m[0] == 'V' || m[0] == 'r' || m[0] == 'R' || m[0] == 'O'))
+    m.remove_prefix(1);  // cv- and ref-qualifiers of a member function
   return m.starts_with("St") || m.starts_with("Sa") || m.starts_with("Ss") ||
          m.starts_with("9__gnu_cxx") || m.starts_with("10__cxxabiv1");
 }
