@@ -53,6 +53,9 @@ add_subdirectory(apps)
 
 if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
   add_subdirectory(tests)
+  if(SEAMTRACK_BUILD_BENCHMARKS)
+    add_subdirectory(benchmarks)  # they use the fixture plugins
+  endif()
 endif()
 
 # --- the installed SDK -----------------------------------------------------------------------------
