@@ -96,7 +96,10 @@ BENCHMARK(detect_managed);
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
-    for (const auto& r : runs) times_[r.benchmark_name()] = r.GetAdjustedCPUTime();
+    // A single run, or the median of --benchmark_repetitions.
+    for (const auto& r : runs)
+      if (r.aggregate_name.empty() || r.aggregate_name == "median")
+        times_[r.run_name.function_name] = r.GetAdjustedCPUTime();
     ConsoleReporter::ReportRuns(runs);
   }
   void Finalize() override {
