@@ -4,6 +4,7 @@ add_executable(seamtrack
   command_check.cpp
   command_demo.cpp
   command_plugins.cpp
+  svg_chart.cpp
   manifest_report.hpp)
 target_link_libraries(seamtrack PRIVATE seamtrack_host CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(seamtrack PRIVATE

@@ -5,13 +5,13 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <thread>
 
 #include "commands.hpp"
 #include "manifest_report.hpp"
 #include "output.hpp"
 #include "seamtrack/host/cell.hpp"
+#include "svg_chart.hpp"
 
 namespace seamtrack::cli {
 namespace {
@@ -40,50 +40,49 @@ struct Leg {
   Pose from, to;
 };
 
-struct RunStats {
-  std::size_t samples = 0;
+struct Sample {
+  double t_s;
+  Pose pose;
+  std::size_t leg;
+  double deviation_mm;  // from the commanded segment
+};
+
+struct Run {
+  std::vector<Leg> legs;
+  std::vector<Sample> samples;
   double duration_s = 0;
   double mean_interval_ms = 0;
   double max_path_deviation_mm = 0;
   double final_error_mm = 0;
 };
 
-Result<RunStats> drive_square(host::RobotLinkInstance& robot, double side_mm, double speed_mm_s,
-                              const fs::path& csv_file, const Output& out) {
+// Drives the square and samples the pose stream every ~10 ms; files are written afterwards, so no
+// I/O sits in the sampling loop.
+Result<Run> drive_square(host::RobotLinkInstance& robot, double side_mm, double speed_mm_s,
+                         const Output& out) {
   auto start = robot.read_pose();
   if (!start) return start.error();
-  std::vector<Leg> legs;
+  Run run;
   Pose corner = start->pose;
   for (const Eigen::Vector3d& step : {Eigen::Vector3d(side_mm, 0, 0), Eigen::Vector3d(0, side_mm, 0),
-                                     Eigen::Vector3d(-side_mm, 0, 0), Eigen::Vector3d(0, -side_mm, 0)}) {
+                                      Eigen::Vector3d(-side_mm, 0, 0), Eigen::Vector3d(0, -side_mm, 0)}) {
     Pose next = corner;
     next.translation() += step;
-    legs.push_back({corner, next});
+    run.legs.push_back({corner, next});
     corner = next;
   }
-  std::ofstream csv(csv_file);
-  csv << "t_s,x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg,leg\n";
-  RunStats stats;
   const Timestamp t0 = Timestamp::now();
-  Timestamp last = t0;
-  double interval_sum = 0;
-  for (std::size_t i = 0; i < legs.size(); ++i) {
-    if (Status s = robot.move_linear(legs[i].to, speed_mm_s); !s) return s.error();
-    out.say("  leg {}/{}: {:.0f} mm at {:.0f} mm/s", i + 1, legs.size(), side_mm, speed_mm_s);
+  for (std::size_t i = 0; i < run.legs.size(); ++i) {
+    const Leg& leg = run.legs[i];
+    if (Status s = robot.move_linear(leg.to, speed_mm_s); !s) return s.error();
+    out.say("  leg {}/{}: {:.0f} mm at {:.0f} mm/s", i + 1, run.legs.size(), side_mm, speed_mm_s);
     for (;;) {
       auto pose = robot.read_pose();
       if (!pose) return pose.error();
-      const YaskawaPose y = to_yaskawa(pose->pose);
-      csv << fmt::format("{:.6f},{:.4f},{:.4f},{:.4f},{:.5f},{:.5f},{:.5f},{}\n",
-                         (pose->time - t0).count() * 1e-9, y.x_mm, y.y_mm, y.z_mm, y.rx_deg,
-                         y.ry_deg, y.rz_deg, i + 1);
-      stats.max_path_deviation_mm =
-          std::max(stats.max_path_deviation_mm,
-                   distance_to_segment(pose->pose.translation(), legs[i].from.translation(),
-                                       legs[i].to.translation()));
-      if (stats.samples > 0) interval_sum += (pose->time - last).count() * 1e-6;
-      last = pose->time;
-      ++stats.samples;
+      const double deviation = distance_to_segment(pose->pose.translation(), leg.from.translation(),
+                                                   leg.to.translation());
+      run.samples.push_back({(pose->time - t0).count() * 1e-9, pose->pose, i + 1, deviation});
+      run.max_path_deviation_mm = std::max(run.max_path_deviation_mm, deviation);
       auto moving = robot.is_moving();
       if (!moving) return moving.error();
       if (!*moving) break;
@@ -92,10 +91,43 @@ Result<RunStats> drive_square(host::RobotLinkInstance& robot, double side_mm, do
   }
   auto end = robot.read_pose();
   if (!end) return end.error();
-  stats.final_error_mm = translation_distance_mm(end->pose, legs.back().to);
-  stats.duration_s = (Timestamp::now() - t0).count() * 1e-9;
-  stats.mean_interval_ms = stats.samples > 1 ? interval_sum / double(stats.samples - 1) : 0;
-  return stats;
+  run.final_error_mm = translation_distance_mm(end->pose, run.legs.back().to);
+  run.duration_s = (Timestamp::now() - t0).count() * 1e-9;
+  if (run.samples.size() > 1)
+    run.mean_interval_ms = 1e3 * (run.samples.back().t_s - run.samples.front().t_s) /
+                           double(run.samples.size() - 1);
+  return run;
+}
+
+std::string poses_csv(const Run& run) {
+  std::string csv = "t_s,x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg,leg,deviation_mm\n";
+  for (const Sample& s : run.samples) {
+    const YaskawaPose y = to_yaskawa(s.pose);
+    csv += fmt::format("{:.6f},{:.4f},{:.4f},{:.4f},{:.5f},{:.5f},{:.5f},{},{:.5f}\n", s.t_s, y.x_mm,
+                       y.y_mm, y.z_mm, y.rx_deg, y.ry_deg, y.rz_deg, s.leg, s.deviation_mm);
+  }
+  return csv;
+}
+
+// Top view of the commanded and measured path, and the deviation over time.
+std::string path_svg(const Run& run) {
+  Series commanded{"commanded", {}, {}, "#999999"};
+  for (const Leg& leg : run.legs) {
+    commanded.x.push_back(leg.from.translation().x());
+    commanded.y.push_back(leg.from.translation().y());
+  }
+  commanded.x.push_back(run.legs.back().to.translation().x());
+  commanded.y.push_back(run.legs.back().to.translation().y());
+  Series measured{"measured poses", {}, {}, "#d62728", true};
+  Series deviation{"distance from the commanded line", {}, {}, "#1f77b4"};
+  for (const Sample& s : run.samples) {
+    measured.x.push_back(s.pose.translation().x());
+    measured.y.push_back(s.pose.translation().y());
+    deviation.x.push_back(s.t_s);
+    deviation.y.push_back(s.deviation_mm * 1e3);
+  }
+  return render_svg({Chart{"Flange path, top view", "X (mm)", "Y (mm)", {commanded, measured}, true},
+                     Chart{"Deviation from the path", "time (s)", "deviation (µm)", {deviation}}});
 }
 
 }  // namespace
@@ -150,14 +182,13 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
       return out.finish(result, kRuntimeFailure);
     }
     out.say("[3/4] robot `{}`: square path, {:.0f} mm sides", (*cell)->robot().id(), options->side_mm);
-    auto stats = drive_square((*cell)->robot(), options->side_mm, options->speed_mm_s,
-                              fs::path(options->out) / "poses.csv", out);
+    auto stats = drive_square((*cell)->robot(), options->side_mm, options->speed_mm_s, out);
     (void)(*cell)->deactivate();
     if (!stats) {
       out.fail(stats.error(), "check the robot link; `seamtrack check` validates the manifest");
       return out.finish(result, kRuntimeFailure);
     }
-    json run{{"samples", stats->samples},
+    json run{{"samples", stats->samples.size()},
              {"duration_s", stats->duration_s},
              {"mean_interval_ms", stats->mean_interval_ms},
              {"max_path_deviation_mm", stats->max_path_deviation_mm},
@@ -165,14 +196,17 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
     result["robot_run"] = run;
     out.say("[4/4] {} poses in {:.2f} s (every {:.1f} ms); max deviation from the path {:.3f} mm, "
             "final error {:.3f} mm",
-            stats->samples, stats->duration_s, stats->mean_interval_ms,
+            stats->samples.size(), stats->duration_s, stats->mean_interval_ms,
             stats->max_path_deviation_mm, stats->final_error_mm);
-    const fs::path summary = fs::path(options->out) / "summary.json";
-    if (Status s = write_file_atomically(summary, result.dump(2) + "\n"); !s) {
-      out.fail(s.error());
-      return out.finish(result, kRuntimeFailure);
-    }
-    out.say("report: {} (summary.json, poses.csv)", options->out);
+    const fs::path dir(options->out);
+    for (const auto& [name, text] : {std::pair{"summary.json", result.dump(2) + "\n"},
+                                     std::pair{"poses.csv", poses_csv(*stats)},
+                                     std::pair{"path.svg", path_svg(*stats)}})
+      if (Status s = write_file_atomically(dir / name, text); !s) {
+        out.fail(s.error());
+        return out.finish(result, kRuntimeFailure);
+      }
+    out.say("report: {} (summary.json, poses.csv, path.svg)", options->out);
     result["report_dir"] = options->out;
     return out.finish(result, kSuccess);
   };

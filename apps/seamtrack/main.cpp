@@ -36,8 +36,8 @@ tree, then the install directory.)");
   GlobalOptions global;
   app.add_option("--json", global.json, "also write the result as JSON to FILE ('-': stdout)")
       ->type_name("FILE");
-  app.add_flag("-v,--verbose", global.verbose, "show debug messages");
-  app.add_flag("-q,--quiet", global.quiet, "show only warnings and errors");
+  app.add_flag("-v,--verbose", global.verbose, "log debug messages too");
+  app.add_flag("-q,--quiet", global.quiet, "log only warnings and errors");
 
   const Command plugins = add_plugins_command(app, global);
   const Command check = add_check_command(app, global);

@@ -149,7 +149,9 @@ TEST(Cli, ConformanceKitNeedsRequiredParameters) {
 }
 
 TEST(Cli, DemoRunsTheVirtualCellAndWritesAReport) {
-  const CliRun r = seamtrack("demo --side 10 --speed 100 --json - && cat seamtrack-demo/summary.json >&2");
+  const CliRun r = seamtrack(
+      "demo --side 10 --speed 100 --json - && cat seamtrack-demo/summary.json >&2 && "
+      "grep -o '<circle' seamtrack-demo/path.svg | wc -l >&2 && head -1 seamtrack-demo/poses.csv >&2");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["manifest"]["valid"], true);
@@ -159,6 +161,8 @@ TEST(Cli, DemoRunsTheVirtualCellAndWritesAReport) {
   EXPECT_LT(run["final_error_mm"].get<double>(), 0.2);
   EXPECT_TRUE(has(r.err, "\"robot_run\""));  // the summary file exists
   EXPECT_TRUE(has(r.err, "[4/4]"));
+  EXPECT_TRUE(has(r.err, "\n" + std::to_string(run["samples"].get<int>()) + "\n"));  // one dot a pose
+  EXPECT_TRUE(has(r.err, "t_s,x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg,leg,deviation_mm"));
 }
 
 }  // namespace
