@@ -94,12 +94,7 @@ class ReplayRobot final : public RobotLink {
     if (after == samples_.begin()) return TimedPose{now, after->pose};
     const Sample& before = *(after - 1);
     const double s = (t - before.t_s) / std::max(after->t_s - before.t_s, 1e-12);
-    Pose p = Pose::Identity();
-    p.translation() = (1 - s) * before.pose.translation() + s * after->pose.translation();
-    p.linear() = Eigen::Quaterniond(before.pose.linear())
-                     .slerp(s, Eigen::Quaterniond(after->pose.linear()))
-                     .toRotationMatrix();
-    return TimedPose{now, p};
+    return TimedPose{now, interpolate(before.pose, after->pose, s)};
   }
 
  private:

@@ -83,6 +83,20 @@ TEST(PoseDistances, MeasureAngleAndOffset) {
   EXPECT_NEAR(rotation_distance_rad(a, b), M_PI / 6, 1e-12);
 }
 
+TEST(PoseInterpolation, LerpsTheOriginAndSlerpsTheOrientation) {
+  const Pose a = pose_from_yaskawa({0, 0, 0, 0, 0, 0});
+  const Pose b = pose_from_yaskawa({10, -20, 30, 0, 0, 90});
+  const Pose mid = interpolate(a, b, 0.5);
+  EXPECT_TRUE(mid.translation().isApprox(Eigen::Vector3d(5, -10, 15), 1e-12));
+  EXPECT_TRUE(mid.linear().isApprox(pose_from_yaskawa({0, 0, 0, 0, 0, 45}).linear(), 1e-12));
+  EXPECT_TRUE(interpolate(a, b, 0).isApprox(a, 1e-12));
+  EXPECT_TRUE(interpolate(a, b, 1).isApprox(b, 1e-12));
+  // Across +-180 deg it takes the short way: 170 to -170 passes through 180, not 0.
+  const Pose c = pose_from_yaskawa({0, 0, 0, 0, 0, 170});
+  const Pose d = pose_from_yaskawa({0, 0, 0, 0, 0, -170});
+  EXPECT_NEAR(std::abs(to_yaskawa(interpolate(c, d, 0.5)).rz_deg), 180, 1e-9);
+}
+
 TEST(Timestamp, ArithmeticAndMonotonicNow) {
   using namespace std::chrono_literals;
   const Timestamp t = Timestamp::from_ns(5'000'000'000);

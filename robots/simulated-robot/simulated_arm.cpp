@@ -56,13 +56,7 @@ void SimulatedArm::stop(Timestamp now) {
 Pose SimulatedArm::nominal_at(Timestamp t) const {
   if (t >= t1_) return target_;
   if (t <= t0_) return start_;
-  const double s = double((t - t0_).count()) / double((t1_ - t0_).count());
-  Pose p = Pose::Identity();
-  p.translation() = (1 - s) * start_.translation() + s * target_.translation();
-  p.linear() = Eigen::Quaterniond(start_.linear())
-                   .slerp(s, Eigen::Quaterniond(target_.linear()))
-                   .toRotationMatrix();
-  return p;
+  return interpolate(start_, target_, double((t - t0_).count()) / double((t1_ - t0_).count()));
 }
 
 Pose SimulatedArm::measured_at(Timestamp t) {

@@ -28,6 +28,10 @@ YaskawaPose to_yaskawa(const Pose& pose);
 double rotation_distance_rad(const Pose& a, const Pose& b);
 double translation_distance_mm(const Pose& a, const Pose& b);
 
+// The pose a fraction s of the way from a to b: the origin interpolated linearly, the orientation
+// by slerp (constant angular speed along the shorter arc). s = 0 gives a, s = 1 gives b.
+Pose interpolate(const Pose& a, const Pose& b, double s);
+
 // A pose sampled at a CLOCK_MONOTONIC time, e.g. the robot flange in the base frame.
 struct TimedPose {
   Timestamp time;

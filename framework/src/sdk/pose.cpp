@@ -52,6 +52,14 @@ double rotation_distance_rad(const Pose& a, const Pose& b) {
   return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
 }
 
+Pose interpolate(const Pose& a, const Pose& b, double s) {
+  Pose p = Pose::Identity();
+  p.translation() = (1 - s) * a.translation() + s * b.translation();
+  p.linear() =
+      Eigen::Quaterniond(a.linear()).slerp(s, Eigen::Quaterniond(b.linear())).toRotationMatrix();
+  return p;
+}
+
 double translation_distance_mm(const Pose& a, const Pose& b) {
   return (a.translation() - b.translation()).norm();
 }
