@@ -20,11 +20,14 @@ include(CTest)
 # One layout for the build tree and the install tree: lib/, lib/seamtrack/plugins/, bin/. The host
 # finds the plugin directory next to the framework library in both.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
-set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR})
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR})
 set(SEAMTRACK_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/seamtrack/plugins)
-set(SEAMTRACK_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/lib/seamtrack/plugins)
+set(SEAMTRACK_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/${SEAMTRACK_PLUGIN_INSTALL_DIR})
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+# The build tree has the install tree's layout, so the relative install RPATH serves both (and no
+# padded placeholder RPATH with empty entries, which would mean the current directory).
+set(CMAKE_BUILD_WITH_INSTALL_RPATH ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
 if(SEAMTRACK_SANITIZE)
@@ -49,6 +52,8 @@ include(cmake/SeamtrackPlugin.cmake)
 
 add_subdirectory(framework)
 add_subdirectory(robots)
+add_subdirectory(sensors)
+add_subdirectory(plugins)
 add_subdirectory(apps)
 
 if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
@@ -71,6 +76,7 @@ install(FILES ${PROJECT_BINARY_DIR}/seamtrackConfig.cmake
               ${PROJECT_BINARY_DIR}/seamtrackConfigVersion.cmake
               cmake/SeamtrackPlugin.cmake
         DESTINATION ${SEAMTRACK_CMAKE_DIR})
+file(RELATIVE_PATH SEAMTRACK_PC_TO_PREFIX ${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig ${CMAKE_INSTALL_PREFIX})
 configure_file(cmake/seamtrack.pc.in ${PROJECT_BINARY_DIR}/seamtrack.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/seamtrack.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 install(DIRECTORY examples/cells DESTINATION ${CMAKE_INSTALL_DATADIR}/seamtrack)

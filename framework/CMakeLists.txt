@@ -2,6 +2,11 @@
 configure_file(include/seamtrack/version.hpp.in
                ${PROJECT_BINARY_DIR}/generated/include/seamtrack/version.hpp @ONLY)
 
+# The soname follows the plugin ABI, not the release: plugins built against any SDK with the same
+# ABI link the same libseamtrack.so.N (newer APIs are refused by the descriptor handshake).
+file(STRINGS include/seamtrack/abi.h abi_line REGEX "^#define SEAMTRACK_ABI_VERSION ")
+string(REGEX MATCH "[0-9]+" SEAMTRACK_ABI_VERSION "${abi_line}")
+
 add_library(seamtrack_framework SHARED
   src/sdk/component.cpp
   src/sdk/error.cpp
@@ -11,7 +16,7 @@ add_library(seamtrack_framework SHARED
   src/sdk/time.cpp
   src/host/cell.cpp
   src/host/conformance.cpp
-  src/host/elf_exports.cpp
+  src/host/elf_reader.cpp
   src/host/instance.cpp
   src/host/logging.cpp
   src/host/manifest.cpp
@@ -23,7 +28,7 @@ set_target_properties(seamtrack_framework PROPERTIES
   OUTPUT_NAME seamtrack
   EXPORT_NAME sdk
   VERSION ${PROJECT_VERSION}
-  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+  SOVERSION ${SEAMTRACK_ABI_VERSION})
 target_compile_features(seamtrack_framework PUBLIC cxx_std_20)
 target_include_directories(seamtrack_framework
   PUBLIC
@@ -36,7 +41,8 @@ target_link_libraries(seamtrack_framework
   PUBLIC Eigen3::Eigen fmt::fmt
   PRIVATE yaml-cpp spdlog::spdlog ${CMAKE_DL_LIBS})
 target_compile_definitions(seamtrack_framework PRIVATE
-  SEAMTRACK_BUILD_LIB_DIR="${PROJECT_BINARY_DIR}/lib"
+  SEAMTRACK_SONAME="libseamtrack.so.${SEAMTRACK_ABI_VERSION}"
+  SEAMTRACK_BUILD_LIB_DIR="${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}"
   SEAMTRACK_BUILD_PLUGIN_DIR="${SEAMTRACK_PLUGIN_OUTPUT_DIR}")
 
 # In-tree consumers (apps, tests) also use the framework's internal headers; these are not installed.

@@ -2,6 +2,7 @@
 #include "commands.hpp"
 #include "manifest_report.hpp"
 #include "output.hpp"
+#include "seamtrack/host/cell.hpp"
 
 namespace seamtrack::cli {
 
@@ -31,7 +32,8 @@ json report_manifest(const host::ManifestCheck& check) {
 }
 
 Command add_check_command(CLI::App& app, const GlobalOptions& global) {
-  auto* cmd = app.add_subcommand("check", "validate a cell manifest without configuring anything");
+  auto* cmd = app.add_subcommand(
+      "check", "validate a cell manifest, and create each component once, without configuring it");
   auto manifest = std::make_shared<std::string>();
   cmd->add_option("MANIFEST", *manifest, "the cell manifest (YAML)")->required();
   cmd->footer(R"(Examples:
@@ -40,7 +42,8 @@ Command add_check_command(CLI::App& app, const GlobalOptions& global) {
   return [manifest, &global] {
     Output out(global.json);
     host::PluginRegistry registry;
-    const host::ManifestCheck check = host::load_manifest(*manifest, registry);
+    host::ManifestCheck check = host::load_manifest(*manifest, registry);
+    if (check.ok()) host::try_create_each(check);
     json result = report_manifest(check);
     if (!check.ok()) {
       out.say("{}: {} error{}; fix them and run `seamtrack check` again", *manifest,

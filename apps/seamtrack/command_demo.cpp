@@ -76,7 +76,19 @@ Result<Run> drive_square(host::RobotLinkInstance& robot, double side_mm, double 
     const Leg& leg = run.legs[i];
     if (Status s = robot.move_linear(leg.to, speed_mm_s); !s) return s.error();
     out.say("  leg {}/{}: {:.0f} mm at {:.0f} mm/s", i + 1, run.legs.size(), side_mm, speed_mm_s);
+    // A robot that never reports the end of the move must not hang the demo.
+    const double expected_s = side_mm / speed_mm_s;
+    const Timestamp deadline =
+        Timestamp::now() + Duration(static_cast<std::int64_t>((2 * expected_s + 5) * 1e9));
     for (;;) {
+      if (Timestamp::now() > deadline) {
+        (void)robot.stop();
+        return make_error(ErrorCode::timeout,
+                          fmt::format("the robot did not finish leg {} ({:.1f} s expected) within "
+                                      "{:.0f} s; it was stopped",
+                                      i + 1, expected_s, 2 * expected_s + 5),
+                          robot.id());
+      }
       auto pose = robot.read_pose();
       if (!pose) return pose.error();
       const double deviation = distance_to_segment(pose->pose.translation(), leg.from.translation(),
@@ -199,7 +211,7 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
             stats->samples.size(), stats->duration_s, stats->mean_interval_ms,
             stats->max_path_deviation_mm, stats->final_error_mm);
     const fs::path dir(options->out);
-    for (const auto& [name, text] : {std::pair{"summary.json", result.dump(2) + "\n"},
+    for (const auto& [name, text] : {std::pair{"summary.json", json_text(result)},
                                      std::pair{"poses.csv", poses_csv(*stats)},
                                      std::pair{"path.svg", path_svg(*stats)}})
       if (Status s = write_file_atomically(dir / name, text); !s) {

@@ -58,8 +58,15 @@ tree, then the install directory.)");
   seamtrack::host::configure_logging(global.verbose ? seamtrack::LogLevel::debug
                                      : global.quiet ? seamtrack::LogLevel::warn
                                                     : seamtrack::LogLevel::info);
-  for (const auto& [name, command] :
-       {std::pair{"plugins", plugins}, std::pair{"check", check}, std::pair{"demo", demo}})
-    if (app.got_subcommand(name)) return command();
+  try {
+    for (const auto& [name, command] :
+         {std::pair{"plugins", plugins}, std::pair{"check", check}, std::pair{"demo", demo}})
+      if (app.got_subcommand(name)) return command();
+  } catch (const std::exception& e) {
+    // Our own bug: say so rather than abort, and leave the exit code meaningful.
+    fmt::print(stderr, "internal error: {}\n  please report it with the command line and input\n",
+               e.what());
+    return kRuntimeFailure;
+  }
   return kInvalidInput;
 }

@@ -40,6 +40,10 @@ class Output {
   std::string json_target_;
 };
 
+// Indented JSON text; bytes that are not UTF-8 (a Latin-1 manifest, a binary plugin name) become
+// U+FFFD instead of aborting the program.
+std::string json_text(const nlohmann::json& value);
+
 // Writes `text` to `file` through a temporary file, fsync and rename.
 Status write_file_atomically(const std::filesystem::path& file, const std::string& text);
 

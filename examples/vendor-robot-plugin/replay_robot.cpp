@@ -74,13 +74,18 @@ class ReplayRobot final : public RobotLink {
     start_ = Timestamp::now();
     return {};
   }
+  Status on_deactivate() override {
+    std::lock_guard lock(mutex_);
+    start_.reset();  // back to the first pose; the next activation replays from the start
+    return {};
+  }
   Status on_cleanup() override {
     std::lock_guard lock(mutex_);
     samples_.clear();
     return {};
   }
 
-  // Before activation the first pose; afterwards the recorded pose at the elapsed replay time.
+  // While inactive the first pose; while active the recorded pose at the elapsed replay time.
   Result<TimedPose> read_pose() override {
     std::lock_guard lock(mutex_);
     const Timestamp now = Timestamp::now();

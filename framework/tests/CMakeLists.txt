@@ -1,6 +1,6 @@
 # Unit tests of the SDK and the framework, next to their code.
 add_executable(framework_tests
-  elf_exports_test.cpp
+  elf_reader_test.cpp
   error_test.cpp
   options_test.cpp
   params_test.cpp

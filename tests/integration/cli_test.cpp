@@ -88,8 +88,9 @@ TEST(Cli, CheckJsonListsTheErrors) {
   EXPECT_EQ(j["valid"], false);
   EXPECT_EQ(j["exit_code"], 2);
   ASSERT_EQ(j["errors"].size(), 3u);
-  EXPECT_EQ(j["errors"][1]["path"], "robot.params.max_speed_mm_s");
-  EXPECT_EQ(j["errors"][1]["line"], 9);
+  EXPECT_EQ(j["errors"][0]["path"], "robot.params.max_speed_mm_s");  // in the order of the file
+  EXPECT_EQ(j["errors"][0]["line"], 9);
+  EXPECT_EQ(j["errors"][2]["line"], 12);
 }
 
 TEST(Cli, CheckAcceptsTheExampleCell) {
@@ -133,7 +134,7 @@ TEST(Cli, PluginsFromTheEnvironmentPath) {
 TEST(Cli, ConformanceKitFailsABrokenPluginWithExitTwo) {
   const CliRun r = seamtrack("plugins --check '" + (kFixtureDir / "broken-create-null.so").string() + "'");
   EXPECT_EQ(r.code, 2);
-  EXPECT_TRUE(has(r.out, "FAIL create/destroy: round 1"));
+  EXPECT_TRUE(has(r.out, "FAIL create/destroy: one instance"));
   EXPECT_TRUE(has(r.out, "DOES NOT CONFORM"));
 }
 

@@ -19,17 +19,17 @@ class ManifestTest : public ::testing::Test {
 
   // Parses and resolves; returns the diagnostics as "line:col path: message".
   std::vector<std::string> check(const std::string& text) {
-    result = parse_manifest_text(text, "cell.yaml");
-    resolve_plugins(result, *registry);
+    result.emplace(parse_manifest_text(text, "cell.yaml"));
+    resolve_plugins(*result, *registry);
     std::vector<std::string> out;
-    for (const auto& d : result.diagnostics)
+    for (const auto& d : result->diagnostics)
       out.push_back(std::to_string(d.mark.line) + ":" + std::to_string(d.mark.column) + " " + d.path +
                     ": " + d.message);
     return out;
   }
 
   static PluginRegistry* registry;
-  ManifestCheck result;
+  std::optional<ManifestCheck> result;  // not assignable (YAML nodes): emplaced
 };
 PluginRegistry* ManifestTest::registry = nullptr;
 
@@ -49,7 +49,7 @@ world: {scene: none}
 
 TEST_F(ManifestTest, AValidManifestResolvesEveryComponentAndFillsDefaults) {
   EXPECT_TRUE(check(kGood).empty());
-  const Manifest& m = result.manifest;
+  const Manifest& m = result->manifest;
   EXPECT_EQ(m.cell, "test-cell");
   ASSERT_EQ(m.components().size(), 4u);
   ASSERT_TRUE(m.robot && m.robot->library);
@@ -74,9 +74,9 @@ robot:
 detectrs: []
 )");
   ASSERT_EQ(d.size(), 3u);
-  EXPECT_EQ(d[0], "8:1 detectrs: unknown key `detectrs`; did you mean `detectors`?");
-  EXPECT_EQ(d[1], "6:14 robot.params.rate_hz: 5000 is above the maximum 1000 Hz");
-  EXPECT_EQ(d[2], "7:14 robot.params.retries: expected an integer, got \"1.5\"");
+  EXPECT_EQ(d[0], "6:14 robot.params.rate_hz: 5000 is above the maximum 1000 Hz");
+  EXPECT_EQ(d[1], "7:14 robot.params.retries: expected an integer, got \"1.5\"");
+  EXPECT_EQ(d[2], "8:1 detectrs: unknown key `detectrs`; did you mean `detectors`?");
 }
 
 TEST_F(ManifestTest, UnknownParameterGetsADidYouMean) {
@@ -107,12 +107,22 @@ robot:
   ASSERT_EQ(d.size(), 6u);
   EXPECT_EQ(d[0], "6:14 robot.params.verbose: expected true or false, got \"maybe\"");
   EXPECT_EQ(d[1], "7:14 robot.params.rate_hz: expected a number, got \"fast\"");
-  EXPECT_EQ(d[2], "8:18 robot.params.pose[2]: expected a number, got \"x\"");
-  EXPECT_EQ(d[3], "8:11 robot.params.pose: expected 6 numbers, got 5");
+  EXPECT_EQ(d[2], "8:11 robot.params.pose: expected 6 numbers, got 5");
+  EXPECT_EQ(d[3], "8:18 robot.params.pose[2]: expected a number, got \"x\"");
   EXPECT_EQ(d[4],
             "9:11 robot.params.mode: \"trow-read\" is not one of normal, fail-configure, "
             "throw-configure, throw-read, throw-move; did you mean `throw-read`?");
   EXPECT_EQ(d[5], "10:14 robot.params.address: expected a text value, got a list");
+}
+
+TEST_F(ManifestTest, QuotedNumbersAreTextNotNumbers) {
+  const auto d = check("cell: c\nrobot: {id: r1, plugin: fixture-robot, params: {rate_hz: '250', "
+                       "verbose: \"true\", address: 10}}\n");
+  ASSERT_EQ(d.size(), 2u);  // an unquoted 10 is fine as text
+  EXPECT_EQ(d[0], "2:58 robot.params.rate_hz: expected a number, got the text \"250\"; remove the "
+                  "quotes");
+  EXPECT_EQ(d[1], "2:74 robot.params.verbose: expected true or false, got the text \"true\"; remove "
+                  "the quotes");
 }
 
 TEST_F(ManifestTest, ListElementsAreRangeChecked) {

@@ -78,7 +78,8 @@ TEST_F(FixtureRegistry, ForeignStandardLibraryIsRefused) {
 
 TEST_F(FixtureRegistry, TruncatedDescriptorIsRefused) {
   EXPECT_TRUE(contains(refusal("broken-small-descriptor").error.message,
-                       "descriptor is 16 bytes, at least 104 expected"));
+                       "descriptor is 16 bytes, smaller than the 32 every seamtrack ABI starts "
+                       "with"));
 }
 
 TEST_F(FixtureRegistry, ABrokenSchemaIsRefusedNamingTheParameter) {

@@ -3,8 +3,8 @@
  * A plugin library exports exactly one symbol, `seamtrack_plugin_descriptor`, an `extern "C"` function
  * returning a pointer to a static, immutable descriptor. The host calls it right after
  * dlopen(RTLD_NOW | RTLD_LOCAL) and checks, before any other plugin code runs:
- *   - struct_size >= the size of the version-1 descriptor,
- *   - abi_version == SEAMTRACK_ABI_VERSION (breaking changes bump this),
+ *   - struct_size covers the frozen prefix, then abi_version == SEAMTRACK_ABI_VERSION (breaking
+ *     changes bump this), then struct_size covers this ABI's whole descriptor,
  *   - api_version <= the host's SEAMTRACK_API_VERSION (additions bump this; a plugin built against a
  *     newer API may call what this host lacks),
  *   - stdlib_tag equal to the host's (the instance interfaces are C++ classes),
@@ -78,17 +78,18 @@ typedef struct seamtrack_create_context {
   seamtrack_log_sink log;
 } seamtrack_create_context;
 
-/* The first five fields (struct_size .. name) are frozen across every ABI version, so that any host
- * can name and refuse any plugin, however old or new. */
+/* The first six fields (struct_size .. sdk_version) are frozen across every ABI version, so that any
+ * host can name any plugin and say which SDK it was built against when refusing it. */
 typedef struct seamtrack_descriptor {
   uint32_t struct_size;
   uint32_t abi_version;
   uint32_t api_version;
   uint32_t kind; /* seamtrack_kind */
   const char* name;
+  const char* sdk_version;  /* SDK the plugin was built against, "major.minor.patch" */
+  /* --- end of the frozen prefix --- */
   const char* vendor;
   const char* plugin_version;
-  const char* sdk_version;  /* SDK the plugin was built against, "major.minor.patch" */
   const char* compiler;     /* informative, e.g. "GCC 12.2.0" */
   const char* stdlib_tag;   /* must equal the host's, e.g. "libstdc++/cxx11-abi" */
   const char* description;

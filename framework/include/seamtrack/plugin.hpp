@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstring>
 #include <exception>
+#include <memory>
 #include <span>
 #include <type_traits>
 
@@ -34,10 +35,9 @@ template <class T>
 void* create_instance(const seamtrack_create_context* context, char* error,
                       std::size_t capacity) noexcept {
   try {
-    auto* instance = new T();
-    Component* base = instance;
-    if (context != nullptr) base->attach(*context);
-    return base;
+    std::unique_ptr<Component> instance = std::make_unique<T>();
+    if (context != nullptr) instance->attach(*context);
+    return instance.release();
   } catch (const std::exception& e) {
     copy_error(error, capacity, e.what());
   } catch (...) {
@@ -63,9 +63,9 @@ constexpr seamtrack_descriptor make_descriptor(const char* name, const char* ver
       .api_version = SEAMTRACK_API_VERSION,
       .kind = static_cast<std::uint32_t>(T::kind),
       .name = name,
+      .sdk_version = SEAMTRACK_SDK_VERSION,
       .vendor = vendor,
       .plugin_version = version,
-      .sdk_version = SEAMTRACK_SDK_VERSION,
       .compiler = SEAMTRACK_COMPILER,
       .stdlib_tag = SEAMTRACK_STDLIB_TAG,
       .description = description,

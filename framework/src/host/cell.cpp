@@ -1,5 +1,7 @@
 #include "seamtrack/host/cell.hpp"
 
+#include <utility>
+
 #include <fmt/format.h>
 
 #include "seamtrack/host/logging.hpp"
@@ -20,6 +22,15 @@ Result<std::unique_ptr<Derived>> make(const ComponentEntry& entry) {
 }
 
 }  // namespace
+
+void try_create_each(ManifestCheck& check) {
+  for (const ComponentEntry* entry : std::as_const(check.manifest).components()) {
+    if (!entry->library) continue;  // not resolved: already reported
+    auto instance = instantiate_any(entry->library, entry->id);
+    if (!instance)
+      check.diagnostics.push_back({entry->slot + ".plugin", entry->plugin_mark, instance.error().message});
+  }
+}
 
 Result<std::unique_ptr<Cell>> Cell::configure(const Manifest& manifest) {
   std::unique_ptr<Cell> cell(new Cell());

@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "seamtrack/host/elf_exports.hpp"
+#include "seamtrack/host/elf_reader.hpp"
 #include "seamtrack/host/instance.hpp"
 #include "seamtrack/host/manifest.hpp"
 
@@ -30,10 +30,17 @@ class Kit {
     return passed;
   }
   bool expect_ok(std::string name, const Status& s) {
+    note(s);
     return record(std::move(name), s.ok(), s.ok() ? "ok" : s.error().what());
   }
+  // Remembers every exception the host caught, whatever state the instance went to afterwards.
+  void note(const Status& s) {
+    if (!s && s.error().code == ErrorCode::plugin_failure) thrown_.push_back(s.error().message);
+  }
+  [[nodiscard]] const std::vector<std::string>& thrown() const { return thrown_; }
   // The framework must refuse with invalid_state and leave the state as it was.
   bool expect_refused(std::string name, const Status& s, const Instance& instance, State before) {
+    note(s);
     if (s.ok()) return record(std::move(name), false, "was accepted, but the state forbids it");
     if (s.error().code != ErrorCode::invalid_state)
       return record(std::move(name), false, "refused with the wrong code: " + s.error().what());
@@ -45,6 +52,7 @@ class Kit {
 
  private:
   ConformanceReport& report_;
+  std::vector<std::string> thrown_;
 };
 
 // The kind's main call; `timeout` keeps a sensor without data from blocking the kit.
@@ -108,6 +116,7 @@ void run_lifecycle(Kit& kit, Instance& instance, const ParamSet& params) {
   kit.expect_refused("active: refuses activate()", instance.activate(), instance, State::active);
   kit.expect_refused("active: refuses cleanup()", instance.cleanup(), instance, State::active);
   const Status main_call = kind_call(instance);
+  kit.note(main_call);
   kit.record("active: " + std::string(to_string(instance.kind())) + " call returns without throwing",
              instance.state() == State::active,
              main_call.ok() ? "ok" : "returned an error value: " + main_call.error().what());
@@ -125,13 +134,13 @@ void run_lifecycle(Kit& kit, Instance& instance, const ParamSet& params) {
 // Hidden visibility: the descriptor must be the library's only export of its own (standard-library
 // template instances are exported by the compiler whatever the flags say).
 void check_exports(Kit& kit, const std::filesystem::path& file) {
-  auto symbols = exported_symbols(file);
-  if (!symbols) {
-    kit.record("exports: only the descriptor", false, symbols.error().message);
+  auto elf = read_elf_linkage(file);
+  if (!elf) {
+    kit.record("exports: only the descriptor", false, elf.error().message);
     return;
   }
   std::vector<std::string> extra;
-  for (const auto& s : *symbols)
+  for (const auto& s : elf->exported)
     if (s != SEAMTRACK_DESCRIPTOR_SYMBOL && !is_standard_library_symbol(s) && s != "_init" &&
         s != "_fini")
       extra.push_back(s);
@@ -182,23 +191,26 @@ ConformanceReport check_plugin(const std::filesystem::path& file, const YAML::No
                                                     fmt::join(problems, "; "))))
     return report;
 
-  for (int round = 1; round <= 2; ++round) {
-    auto instance = instantiate_any(*library, "conformance");
-    if (!kit.record(fmt::format("create/destroy: round {}", round), instance.ok(),
-                    instance ? "created" : instance.error().message))
+  {
+    auto first = instantiate_any(*library, "conformance-1");
+    if (!kit.record("create/destroy: one instance", first.ok(),
+                    first ? "created and destroyed unconfigured" : first.error().message))
       return report;
-    if (round == 2) break;  // destroyed unconfigured at the end of the scope
+    auto second = instantiate_any(*library, "conformance-2");
+    if (!kit.record("create/destroy: a second instance beside the first", second.ok(),
+                    second ? "independent instances" : second.error().message))
+      return report;
+    second->reset();  // destroyed in the reverse order of creation
+    first->reset();
   }
   auto instance = instantiate_any(*library, "conformance");
   if (!instance) return report;
   Instance& i = **instance;
-  kit.record("capabilities: an unknown id answers null, a known one the same pointer each time",
-             i.capability<UnknownCapability>() == nullptr &&
-                 i.capability<Motion>() == i.capability<Motion>(),
+  kit.record("capabilities: an unknown id answers null", i.capability<UnknownCapability>() == nullptr,
              i.capability<Motion>() != nullptr ? "offers motion" : "no optional capabilities");
   run_lifecycle(kit, i, resolved);
-  kit.record("no exception escaped the plugin", i.state() != State::error,
-             fmt::format("final state {}", to_string(i.state())));
+  kit.record("no exception escaped the plugin", kit.thrown().empty(),
+             kit.thrown().empty() ? "none caught" : fmt::format("{}", fmt::join(kit.thrown(), "; ")));
   return report;
 }
 

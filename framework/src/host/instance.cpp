@@ -30,18 +30,23 @@ std::string demangled(const std::type_info* type) {
 
 }  // namespace
 
-Instance::Instance(std::shared_ptr<PluginLibrary> library, std::unique_ptr<const std::string> id,
-                   Component* component)
+Instance::Instance(Key, std::shared_ptr<PluginLibrary> library,
+                   std::unique_ptr<const std::string> id, Component* component)
     : library_(std::move(library)), id_(std::move(id)), component_(component) {}
 
 Instance::~Instance() {
-  if (state_ != State::finalized) {
-    if (Status s = shutdown(); !s)
-      host_logger().warn("{}", s.error().what());
+  const Lock held = lock();
+  if (state_ != State::finalized)
+    if (Status s = shutdown_locked(); !s) host_logger().warn("{}", s.error().what());
+  // The plugin frees what it allocated. destroy() must not throw; a destructor cannot pass an
+  // exception on, so one is logged and swallowed. library_ is released after this body, unloading
+  // the library when this was its last instance.
+  try {
+    library_->descriptor().destroy(component_);
+  } catch (...) {
+    host_logger().error("{}: plugin `{}` threw from destroy(); it may have leaked the instance",
+                        id(), plugin().name);
   }
-  // The plugin frees what it allocated; library_ is released after this, unloading it when this
-  // was its last instance.
-  library_->descriptor().destroy(component_);
 }
 
 Status Instance::require(std::string_view call, std::initializer_list<State> allowed) const {
@@ -73,10 +78,14 @@ auto Instance::guarded(std::string_view call, F&& f) -> decltype(f()) {
   }
 }
 
+// A lifecycle transition: refused in the wrong state; a returned error leaves the state as it
+// was; an exception leads to the error state.
+template <class Callback>
 Status Instance::transition(std::string_view call, std::initializer_list<State> from,
-                            Status (Component::*callback)(), State to) {
+                            Callback callback, State to) {
+  const Lock held = lock();
   if (Status s = require(call, from); !s) return s;
-  Status result = guarded(call, [&] { return (component_->*callback)(); });
+  Status result = guarded(call, callback);
   if (state_ == State::error) return result;  // it threw
   if (!result) return result.error().with_source(id());
   state_ = to;
@@ -84,33 +93,37 @@ Status Instance::transition(std::string_view call, std::initializer_list<State> 
 }
 
 Status Instance::configure(const ParamSet& params) {
-  if (Status s = require("configure", {State::unconfigured}); !s) return s;
-  Status result = guarded("configure", [&] { return component_->on_configure(params); });
-  if (state_ == State::error) return result;
-  if (!result) return result.error().with_source(id());
-  state_ = State::inactive;
-  return {};
+  return transition("configure", {State::unconfigured},
+                    [&] { return component_->on_configure(params); }, State::inactive);
 }
-
 Status Instance::activate() {
-  return transition("activate", {State::inactive}, &Component::on_activate, State::active);
+  return transition("activate", {State::inactive}, [&] { return component_->on_activate(); },
+                    State::active);
 }
 Status Instance::deactivate() {
-  return transition("deactivate", {State::active}, &Component::on_deactivate, State::inactive);
+  return transition("deactivate", {State::active}, [&] { return component_->on_deactivate(); },
+                    State::inactive);
 }
 Status Instance::cleanup() {
-  return transition("cleanup", {State::inactive}, &Component::on_cleanup, State::unconfigured);
+  return transition("cleanup", {State::inactive}, [&] { return component_->on_cleanup(); },
+                    State::unconfigured);
 }
 
 Status Instance::shutdown() {
+  const Lock held = lock();
+  return shutdown_locked();
+}
+
+Status Instance::shutdown_locked() {
   if (state_ == State::finalized) return {};
   Status result = guarded("shutdown", [&] { return component_->on_shutdown(); });
-  state_ = State::finalized;  // whatever the plugin said, it is not used again
+  state_ = State::finalized;  // whatever the plugin said or threw, it is not used again
   if (!result) return result.error().with_source(id());
   return {};
 }
 
 Status Instance::recover() {
+  const Lock held = lock();
   if (Status s = require("recover", {State::error}); !s) return s;
   Status result = guarded("recover", [&] { return component_->on_error(); });
   state_ = result ? State::unconfigured : State::finalized;
@@ -118,17 +131,15 @@ Status Instance::recover() {
   return {};
 }
 
+// query_capability is noexcept by contract (a throw would terminate inside the plugin).
 void* Instance::query(std::string_view capability_id) const {
-  try {
-    return component_->query_capability(capability_id);
-  } catch (...) {
-    return nullptr;  // query_capability is noexcept by contract; be safe with old plugins
-  }
+  return component_->query_capability(capability_id);
 }
 
 // --- robot link -----------------------------------------------------------------------------------
 
 Result<TimedPose> RobotLinkInstance::read_pose() {
+  const Lock held = lock();
   if (Status s = require("read_pose", {State::inactive, State::active}); !s) return s.error();
   return guarded("read_pose", [&] { return link().read_pose(); });
 }
@@ -147,18 +158,21 @@ Result<Motion*> RobotLinkInstance::motion(std::string_view call) const {
 }
 
 Status RobotLinkInstance::move_linear(const Pose& target, double speed_mm_s) {
+  const Lock held = lock();
   auto m = motion("move_linear");
   if (!m) return m.error();
   return guarded("move_linear", [&] { return (*m)->move_linear(target, speed_mm_s); });
 }
 
 Result<bool> RobotLinkInstance::is_moving() {
+  const Lock held = lock();
   auto m = motion("is_moving");
   if (!m) return m.error();
   return guarded("is_moving", [&] { return (*m)->is_moving(); });
 }
 
 Status RobotLinkInstance::stop() {
+  const Lock held = lock();
   auto m = motion("stop");
   if (!m) return m.error();
   return guarded("stop", [&] { return (*m)->stop(); });
@@ -167,17 +181,24 @@ Status RobotLinkInstance::stop() {
 // --- sensor, detector, optimiser ------------------------------------------------------------------
 
 Result<Profile> SensorInstance::next_profile(Duration timeout) {
+  const Lock held = lock();
   if (Status s = require("next_profile", {State::active}); !s) return s.error();
   return guarded("next_profile",
                  [&] { return static_cast<Sensor&>(component()).next_profile(timeout); });
 }
 
 Result<Detection> DetectorInstance::detect(const Scan& scan) {
+  const Lock held = lock();
   if (Status s = require("detect", {State::active}); !s) return s.error();
   return guarded("detect", [&] { return static_cast<Detector&>(component()).detect(scan); });
 }
 
 bool OptimiserInstance::accepts(std::string_view problem_type) {
+  const Lock held = lock();
+  return accepts_locked(problem_type);
+}
+
+bool OptimiserInstance::accepts_locked(std::string_view problem_type) {
   if (state() == State::finalized) return false;
   auto r = guarded("accepts", [&]() -> Result<bool> {
     return static_cast<Optimiser&>(component()).accepts(problem_type);
@@ -186,8 +207,9 @@ bool OptimiserInstance::accepts(std::string_view problem_type) {
 }
 
 Result<Summary> OptimiserInstance::optimise(Problem& problem) {
+  const Lock held = lock();
   if (Status s = require("optimise", {State::active}); !s) return s.error();
-  if (!accepts(problem.type()))
+  if (!accepts_locked(problem.type()))
     return make_error(ErrorCode::invalid_argument,
                       fmt::format("optimiser `{}` (plugin `{}`) does not solve problems of type `{}`",
                                   id(), plugin().name, problem.type()),
@@ -211,7 +233,7 @@ Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary> libr
   auto held_id = std::make_unique<const std::string>(std::move(id));
   seamtrack_create_context context{sizeof(seamtrack_create_context), held_id->c_str(),
                                    plugin_log_sink(held_id.get())};
-  std::array<char, 512> reason{};
+  std::array<char, 512> reason{};  // the plugin writes a NUL-terminated reason here
   void* created = nullptr;
   try {
     created = library->descriptor().create(&context, reason.data(), reason.size());
@@ -221,6 +243,7 @@ Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary> libr
   } catch (...) {
     fmt::format_to_n(reason.data(), reason.size() - 1, "threw a non-standard exception");
   }
+  reason.back() = '\0';  // whatever the plugin wrote
   if (created == nullptr) {
     const std::string why = reason[0] != '\0' ? std::string(reason.data())
                                               : std::string("it returned null without a reason");
@@ -230,7 +253,8 @@ Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary> libr
                       *held_id);
   }
   auto* component = static_cast<Component*>(created);
-  return std::unique_ptr<Derived>(new Derived(std::move(library), std::move(held_id), component));
+  return std::make_unique<Derived>(Instance::Key(), std::move(library), std::move(held_id),
+                                   component);
 }
 
 template Result<std::unique_ptr<RobotLinkInstance>> instantiate(std::shared_ptr<PluginLibrary>,

@@ -1,5 +1,6 @@
 #include "seamtrack/host/manifest.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -17,8 +18,9 @@ const std::vector<std::string> kTopKeys = {"cell",      "plugin_paths", "robot",
                                            "detectors", "optimisers",   "world"};
 const std::vector<std::string> kEntryKeys = {"id", "plugin", "params"};
 
-// yaml-cpp's Node::operator= assigns content and throws for a missing key's (invalid) node, so
-// children are taken through this: a missing key becomes an undefined node.
+// A child of a map, or an undefined node when the key is missing. yaml-cpp's operator[] gives an
+// invalid node for a missing key, on which most calls throw; and Node::operator= on a bound node
+// assigns content into the parsed document, so nodes are only ever copy-constructed or reset().
 YAML::Node child(const YAML::Node& map, const std::string& key) {
   const YAML::Node c = map[key];
   return c.IsDefined() ? c : YAML::Node(YAML::NodeType::Undefined);
@@ -119,7 +121,7 @@ void parse_entry(const YAML::Node& node, const std::string& slot, Kind kind, Che
   if (entry.params.IsDefined() && !entry.params.IsNull() && !entry.params.IsMap()) {
     check.error(slot + ".params", mark_of(entry.params, mark),
                 fmt::format("expected a map of parameters, got {}", node_text(entry.params)));
-    entry.params = YAML::Node();
+    entry.params.reset(YAML::Node(YAML::NodeType::Undefined));
   }
   out.push_back(std::move(entry));
 }
@@ -155,7 +157,8 @@ void parse_root(const YAML::Node& root, const fs::path& file, ManifestCheck& res
         auto dir = check.scalar(paths[i], fmt::format("plugin_paths[{}]", i), mark_of(paths), true);
         if (!dir) continue;
         fs::path p(*dir);
-        m.plugin_paths.push_back(p.is_absolute() ? p : (file.parent_path() / p).lexically_normal());
+        m.plugin_paths.push_back(
+            p.is_absolute() ? p : (fs::absolute(file).parent_path() / p).lexically_normal());
       }
     }
   }
@@ -167,15 +170,15 @@ void parse_root(const YAML::Node& root, const fs::path& file, ManifestCheck& res
     check.error("robot", top, "missing required key `robot` (the robot link of the cell)");
   else
     parse_entry(robot, "robot", Kind::robot_link, check, ids, single);
-  if (!single.empty()) m.robot = std::move(single.back());
+  if (!single.empty()) m.robot.emplace(std::move(single.back()));
   single.clear();
   if (const YAML::Node sensor = root["sensor"]; sensor.IsDefined() && !sensor.IsNull())
     parse_entry(sensor, "sensor", Kind::sensor, check, ids, single);
-  if (!single.empty()) m.sensor = std::move(single.back());
+  if (!single.empty()) m.sensor.emplace(std::move(single.back()));
   parse_list(root["detectors"], "detectors", Kind::detector, check, ids, m.detectors);
   parse_list(root["optimisers"], "optimisers", Kind::optimiser, check, ids, m.optimisers);
 
-  m.world = child(root, "world");
+  m.world.reset(child(root, "world"));
   if (m.world.IsDefined() && !m.world.IsNull() && !m.world.IsMap())
     check.error("world", mark_of(m.world), "expected a map describing the virtual world");
 }
@@ -202,6 +205,15 @@ std::optional<ParamValue> convert(const YAML::Node& node, const ParamInfo& p, co
     return v;
   };
   if (node.IsNull()) return expected(fmt::format("a value ({})", to_string(p.type)));
+  // A quoted scalar is text in YAML, even when it looks like a number.
+  const bool quoted = node.IsScalar() && node.Tag() == "!";
+  if (quoted && p.type != ParamType::string) {
+    check.error(path, mark,
+                fmt::format("expected {}, got the text \"{}\"; remove the quotes",
+                            p.type == ParamType::boolean ? "true or false" : "a number",
+                            node.Scalar()));
+    return std::nullopt;
+  }
   switch (p.type) {
     case ParamType::boolean: {
       bool v = false;
@@ -254,6 +266,13 @@ std::optional<ParamValue> convert(const YAML::Node& node, const ParamInfo& p, co
   return std::nullopt;
 }
 
+// Diagnostics in the order of the file, as a reader goes through it.
+void sort_by_position(std::vector<Diagnostic>& diagnostics) {
+  std::stable_sort(diagnostics.begin(), diagnostics.end(), [](const Diagnostic& a, const Diagnostic& b) {
+    return std::pair(a.mark.line, a.mark.column) < std::pair(b.mark.line, b.mark.column);
+  });
+}
+
 }  // namespace
 
 std::string format_diagnostic(const Diagnostic& d, const fs::path& file) {
@@ -288,6 +307,7 @@ ManifestCheck parse_manifest_text(const std::string& text, const fs::path& name)
     result.diagnostics.push_back(
         {"", SourceMark{e.mark.line + 1, e.mark.column + 1}, "YAML syntax error: " + e.msg});
   }
+  sort_by_position(result.diagnostics);
   return result;
 }
 
@@ -302,7 +322,7 @@ ManifestCheck parse_manifest(const fs::path& file) {
   }
   std::stringstream text;
   text << in.rdbuf();
-  return parse_manifest_text(text.str(), fs::absolute(file));
+  return parse_manifest_text(text.str(), file);
 }
 
 ParamSet validate_params(const YAML::Node& params, const PluginInfo& plugin,
@@ -372,6 +392,7 @@ void resolve_plugins(ManifestCheck& check, const PluginRegistry& registry) {
     entry->resolved = validate_params(entry->params, info, entry->slot + ".params",
                                       mark_of(entry->params, entry->mark), check.diagnostics);
   }
+  sort_by_position(check.diagnostics);
 }
 
 ManifestCheck load_manifest(const fs::path& file, PluginRegistry& registry) {

@@ -5,16 +5,20 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <set>
 
 #include <fmt/format.h>
 
+#include "seamtrack/host/elf_reader.hpp"
 #include "seamtrack/version.hpp"
 
 namespace seamtrack::host {
 namespace {
 
-// The size of the first descriptor layout (ABI 1, API 1): every later API only appends.
+// What every ABI's descriptor starts with, and the size of the ABI 1 / API 1 layout (later APIs
+// only append).
+constexpr std::size_t kFrozenPrefixSize = offsetof(seamtrack_descriptor, sdk_version) + sizeof(char*);
 constexpr std::size_t kMinDescriptorSize = offsetof(seamtrack_descriptor, destroy) + sizeof(void*);
 
 std::string text(const char* s) { return s != nullptr ? std::string(s) : std::string(); }
@@ -39,8 +43,6 @@ std::vector<std::string> split_choices(const char* choices) {
   return out;
 }
 
-bool in_range(double v, double lo, double hi) { return v >= lo && v <= hi; }
-
 // Checks one declared parameter and copies it; an error names the parameter and what is wrong.
 Result<ParamInfo> read_param(const seamtrack_param_spec& spec, std::size_t index) {
   auto fail = [&](std::string what) -> Error {
@@ -57,6 +59,45 @@ Result<ParamInfo> read_param(const seamtrack_param_spec& spec, std::size_t index
   if (std::isnan(spec.minimum) || std::isnan(spec.maximum) || spec.minimum > spec.maximum)
     return fail(fmt::format("invalid range [{}, {}]", spec.minimum, spec.maximum));
 
+  if (spec.has_default != 0) {
+    // Checked before default_value() converts it: a NaN or huge integer default would be an
+    // undefined conversion, a null list a null dereference.
+    const bool bounded = spec.default_number >= spec.minimum && spec.default_number <= spec.maximum;
+    switch (spec.type) {
+      case SEAMTRACK_PARAM_INTEGER:
+        if (std::isfinite(spec.default_number) && spec.default_number != std::floor(spec.default_number))
+          return fail(fmt::format("the default {} of an integer is not integral", spec.default_number));
+        if (std::isfinite(spec.default_number) && std::abs(spec.default_number) > 9.0e15)
+          return fail(fmt::format("the default {} does not fit an integer exactly", spec.default_number));
+        [[fallthrough]];
+      case SEAMTRACK_PARAM_NUMBER:
+        if (!std::isfinite(spec.default_number) || !bounded)
+          return fail(fmt::format("the default {} is outside its range [{}, {}]", spec.default_number,
+                                  spec.minimum, spec.maximum));
+        break;
+      case SEAMTRACK_PARAM_STRING:
+        if (spec.default_string == nullptr) return fail("a string default must not be null");
+        if (const auto choices = split_choices(spec.choices);
+            !choices.empty() &&
+            std::find(choices.begin(), choices.end(), spec.default_string) == choices.end())
+          return fail(fmt::format("the default \"{}\" is not one of its choices {}",
+                                  spec.default_string, text(spec.choices)));
+        break;
+      case SEAMTRACK_PARAM_NUMBER_LIST:
+        if (spec.default_list_size > 0 && spec.default_list == nullptr)
+          return fail("the default list is null but has elements");
+        if (spec.list_size != 0 && spec.default_list_size != spec.list_size)
+          return fail(fmt::format("the default has {} elements, the list needs {}",
+                                  spec.default_list_size, spec.list_size));
+        for (std::uint32_t i = 0; i < spec.default_list_size; ++i)
+          if (!std::isfinite(spec.default_list[i]) || spec.default_list[i] < spec.minimum ||
+              spec.default_list[i] > spec.maximum)
+            return fail(fmt::format("default element {} = {} is outside its range [{}, {}]", i,
+                                    spec.default_list[i], spec.minimum, spec.maximum));
+        break;
+      default: break;  // bool: any number reads as true or false
+    }
+  }
   ParamInfo p;
   p.name = spec.name;
   p.type = static_cast<ParamType>(spec.type);
@@ -67,41 +108,7 @@ Result<ParamInfo> read_param(const seamtrack_param_spec& spec, std::size_t index
   p.list_size = spec.list_size;
   p.choices = split_choices(spec.choices);
   p.description = spec.description;
-  p.default_value = default_value(spec);
-  if (p.required) return p;
-
-  switch (p.type) {
-    case ParamType::integer:
-      if (spec.default_number != std::floor(spec.default_number))
-        return fail(fmt::format("the default {} of an integer is not integral", spec.default_number));
-      [[fallthrough]];
-    case ParamType::number:
-      if (!std::isfinite(spec.default_number) || !in_range(spec.default_number, p.minimum, p.maximum))
-        return fail(fmt::format("the default {} is outside its range [{}, {}]", spec.default_number,
-                                p.minimum, p.maximum));
-      break;
-    case ParamType::string:
-      if (spec.default_string == nullptr) return fail("a string default must not be null");
-      if (!p.choices.empty() &&
-          std::find(p.choices.begin(), p.choices.end(), spec.default_string) == p.choices.end())
-        return fail(fmt::format("the default \"{}\" is not one of its choices {}",
-                                spec.default_string, text(spec.choices)));
-      break;
-    case ParamType::number_list: {
-      if (spec.default_list_size > 0 && spec.default_list == nullptr)
-        return fail("the default list is null but has elements");
-      if (p.list_size != 0 && spec.default_list_size != p.list_size)
-        return fail(fmt::format("the default has {} elements, the list needs {}",
-                                spec.default_list_size, p.list_size));
-      for (std::uint32_t i = 0; i < spec.default_list_size; ++i)
-        if (!std::isfinite(spec.default_list[i]) ||
-            !in_range(spec.default_list[i], p.minimum, p.maximum))
-          return fail(fmt::format("default element {} = {} is outside its range [{}, {}]", i,
-                                  spec.default_list[i], p.minimum, p.maximum));
-      break;
-    }
-    case ParamType::boolean: break;
-  }
+  if (!p.required) p.default_value = default_value(spec);
   return p;
 }
 
@@ -112,17 +119,24 @@ Result<PluginInfo> read_descriptor(const seamtrack_descriptor& d,
   auto refuse = [&](ErrorCode code, std::string message) -> Error {
     return make_error(code, std::move(message), file.string());
   };
-  if (d.struct_size < kMinDescriptorSize)
+  // The frozen prefix first: nothing after it may be read before the ABI is known to match.
+  if (d.struct_size < kFrozenPrefixSize)
     return refuse(ErrorCode::incompatible,
-                  fmt::format("descriptor is {} bytes, at least {} expected: rebuild the plugin "
-                              "against seamtrack SDK {}",
-                              d.struct_size, kMinDescriptorSize, host.sdk_version));
+                  fmt::format("descriptor is {} bytes, smaller than the {} every seamtrack ABI "
+                              "starts with: not a seamtrack descriptor, or a corrupt one",
+                              d.struct_size, kFrozenPrefixSize));
   const std::string sdk = text(d.sdk_version);
   if (d.abi_version != host.abi_version)
     return refuse(ErrorCode::incompatible,
                   fmt::format("plugin ABI {} (built against SDK {}) does not match host ABI {} "
                               "(SDK {}): rebuild the plugin against seamtrack SDK {}",
                               d.abi_version, sdk, host.abi_version, host.sdk_version,
+                              host.sdk_version));
+  if (d.struct_size < kMinDescriptorSize)
+    return refuse(ErrorCode::incompatible,
+                  fmt::format("descriptor is {} bytes, ABI {} needs at least {} (built against SDK "
+                              "{}): rebuild the plugin against seamtrack SDK {}",
+                              d.struct_size, host.abi_version, kMinDescriptorSize, sdk,
                               host.sdk_version));
   if (d.api_version > host.api_version)
     return refuse(ErrorCode::incompatible,
@@ -178,6 +192,56 @@ Result<PluginInfo> read_descriptor(const seamtrack_descriptor& d,
   return info;
 }
 
+// The name from the frozen prefix, or "" when the descriptor is too short to have one.
+std::string frozen_name(const seamtrack_descriptor& d) {
+  return d.struct_size >= kFrozenPrefixSize ? text(d.name) : std::string();
+}
+
+// Finds and calls the descriptor function; the call is plugin code, so it is guarded too.
+Result<const seamtrack_descriptor*> descriptor_of(void* handle, const std::filesystem::path& file) {
+  void* symbol = dlsym(handle, SEAMTRACK_DESCRIPTOR_SYMBOL);
+  if (symbol == nullptr)
+    return make_error(ErrorCode::not_found,
+                      fmt::format("not a seamtrack plugin: it does not export `{}`; export one "
+                                  "with SEAMTRACK_PLUGIN() from <seamtrack/plugin.hpp>",
+                                  SEAMTRACK_DESCRIPTOR_SYMBOL),
+                      file.string());
+  seamtrack_descriptor_fn get_descriptor = nullptr;
+  std::memcpy(&get_descriptor, &symbol, sizeof symbol);  // object pointer to function pointer
+  const seamtrack_descriptor* descriptor = nullptr;
+  try {
+    descriptor = get_descriptor(SEAMTRACK_ABI_VERSION, SEAMTRACK_API_VERSION);
+  } catch (...) {
+    return make_error(ErrorCode::plugin_failure,
+                      fmt::format("`{}` threw instead of returning the descriptor",
+                                  SEAMTRACK_DESCRIPTOR_SYMBOL),
+                      file.string());
+  }
+  if (descriptor == nullptr)
+    return make_error(ErrorCode::incompatible,
+                      fmt::format("`{}` returned no descriptor for host ABI {} / API {}",
+                                  SEAMTRACK_DESCRIPTOR_SYMBOL, SEAMTRACK_ABI_VERSION,
+                                  SEAMTRACK_API_VERSION),
+                      file.string());
+  return descriptor;
+}
+
+// A plugin linked against another libseamtrack (another ABI) cannot even be loaded; read from its
+// ELF file, before dlopen, which one it needs, so that the refusal names both.
+std::optional<Error> check_linked_framework(const std::filesystem::path& file) {
+  auto elf = read_elf_linkage(file);
+  if (!elf) return std::nullopt;  // dlopen will say what is wrong with the file
+  for (const auto& needed : elf->needed)
+    if (needed.starts_with("libseamtrack.so") && needed != SEAMTRACK_SONAME)
+      return make_error(ErrorCode::incompatible,
+                        fmt::format("plugin is linked against {}, but this host is {} (ABI {}, "
+                                    "SDK {}): rebuild the plugin against seamtrack SDK {}",
+                                    needed, SEAMTRACK_SONAME, SEAMTRACK_ABI_VERSION,
+                                    SEAMTRACK_SDK_VERSION, SEAMTRACK_SDK_VERSION),
+                        file.string());
+  return std::nullopt;
+}
+
 }  // namespace
 
 const ParamInfo* PluginInfo::find_param(std::string_view param_name) const {
@@ -201,49 +265,48 @@ bool is_valid_plugin_name(std::string_view name) noexcept {
   return name.find("..") == std::string_view::npos;
 }
 
-Result<std::shared_ptr<PluginLibrary>> PluginLibrary::open(const std::filesystem::path& file,
+Result<std::shared_ptr<PluginLibrary>> PluginLibrary::open(const std::filesystem::path& given,
                                                            std::string* refused_name) {
+  // Absolute, so that dlopen never searches the loader path for a bare file name.
+  const std::filesystem::path file = std::filesystem::absolute(given).lexically_normal();
+  if (auto e = check_linked_framework(file)) return *e;
   // RTLD_NOW: a missing symbol fails here, at start-up, not in the middle of a weld.
   // RTLD_LOCAL: two plugins may carry private copies of the same helper without clashing.
   dlerror();
   void* handle = dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (handle == nullptr) {
-    const char* why = dlerror();
-    return make_error(ErrorCode::incompatible,
-                      fmt::format("cannot be loaded: {}", why != nullptr ? why : "unknown reason"),
-                      file.string());
+    const char* reason = dlerror();
+    Error cannot_load = make_error(
+        ErrorCode::incompatible,
+        fmt::format("cannot be loaded: {}", reason != nullptr ? reason : "unknown reason"),
+        file.string());
+    // A plugin built against a newer SDK may call functions this host lacks. Loaded lazily, its
+    // descriptor can still be read, so the refusal can name both versions instead.
+    void* lazy = dlopen(file.c_str(), RTLD_LAZY | RTLD_LOCAL);
+    if (lazy == nullptr) return cannot_load;
+    auto descriptor = descriptor_of(lazy, file);
+    Error verdict = cannot_load;
+    if (descriptor) {
+      auto info = read_descriptor(**descriptor, file);
+      if (!info) verdict = std::move(info).error();
+      if (refused_name != nullptr) *refused_name = frozen_name(**descriptor);
+    }
+    dlclose(lazy);
+    return verdict;
   }
-  auto close = [&] { dlclose(handle); };
-  void* symbol = dlsym(handle, SEAMTRACK_DESCRIPTOR_SYMBOL);
-  if (symbol == nullptr) {
-    close();
-    return make_error(ErrorCode::not_found,
-                      fmt::format("not a seamtrack plugin: it does not export `{}`; export one "
-                                  "with SEAMTRACK_PLUGIN() from <seamtrack/plugin.hpp>",
-                                  SEAMTRACK_DESCRIPTOR_SYMBOL),
-                      file.string());
+  auto descriptor = descriptor_of(handle, file);
+  if (!descriptor) {
+    dlclose(handle);
+    return std::move(descriptor).error();
   }
-  seamtrack_descriptor_fn get_descriptor = nullptr;
-  std::memcpy(&get_descriptor, &symbol, sizeof symbol);  // object pointer to function pointer
-  const seamtrack_descriptor* descriptor = get_descriptor(SEAMTRACK_ABI_VERSION, SEAMTRACK_API_VERSION);
-  if (descriptor == nullptr) {
-    close();
-    return make_error(ErrorCode::incompatible,
-                      fmt::format("`{}` returned no descriptor for host ABI {} / API {}",
-                                  SEAMTRACK_DESCRIPTOR_SYMBOL, SEAMTRACK_ABI_VERSION,
-                                  SEAMTRACK_API_VERSION),
-                      file.string());
-  }
-  auto info = read_descriptor(*descriptor, file);
+  auto info = read_descriptor(**descriptor, file);
   if (!info) {
-    if (refused_name != nullptr && descriptor->struct_size >= kMinDescriptorSize &&
-        descriptor->name != nullptr)
-      *refused_name = descriptor->name;
-    close();
+    if (refused_name != nullptr) *refused_name = frozen_name(**descriptor);
+    dlclose(handle);
     return std::move(info).error();
   }
   return std::shared_ptr<PluginLibrary>(
-      new PluginLibrary(handle, descriptor, std::move(info).value()));
+      new PluginLibrary(handle, *descriptor, std::move(info).value()));
 }
 
 PluginLibrary::PluginLibrary(void* handle, const seamtrack_descriptor* descriptor, PluginInfo info)

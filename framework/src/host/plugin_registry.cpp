@@ -36,9 +36,12 @@ fs::path framework_library_dir() {
 std::vector<SearchDir> standard_search_dirs(const std::vector<fs::path>& first_dirs,
                                             std::string_view first_origin) {
   std::vector<SearchDir> dirs;
+  // One directory reached under two spellings (a symlink, "a/../b") is searched once.
   auto add = [&](fs::path dir, std::string origin) {
     if (dir.empty()) return;
-    dir = dir.lexically_normal();
+    std::error_code ec;
+    const fs::path canonical = fs::weakly_canonical(fs::absolute(dir), ec);
+    dir = ec ? dir.lexically_normal() : canonical;
     for (const auto& d : dirs)
       if (d.dir == dir) return;
     dirs.push_back({std::move(dir), std::move(origin)});
@@ -86,7 +89,9 @@ Result<std::shared_ptr<PluginLibrary>> PluginRegistry::add_file(const fs::path& 
   const std::string& name = (*library)->info().name;
   for (const auto& existing : plugins_) {
     if (existing->info().name != name) continue;
-    if (existing->info().file == file) return existing;  // the same file twice
+    std::error_code ec;
+    if (fs::equivalent(existing->info().file, (*library)->info().file, ec))
+      return existing;  // the same file, reached twice
     Error duplicate = make_error(
         ErrorCode::invalid_argument,
         fmt::format("duplicate plugin name `{}`: already provided by {}; remove one of the two, or "

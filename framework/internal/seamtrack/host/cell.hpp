@@ -10,6 +10,11 @@
 
 namespace seamtrack::host {
 
+// Creates and destroys one instance of each resolved component, unconfigured (so nothing connects
+// or moves), and reports a create that fails (throws, returns null) as a diagnostic at the entry's
+// `plugin` line. `seamtrack check` runs it after the schema validation.
+void try_create_each(ManifestCheck& check);
+
 class Cell {
  public:
   // Creates and configures every component of `manifest`, which must have passed load_manifest

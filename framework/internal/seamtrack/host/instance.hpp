@@ -1,9 +1,15 @@
 // Managed plugin instances: the framework's side of the lifecycle. An Instance owns one object
 // created by a plugin, keeps its library loaded, enforces the state machine of component.hpp, and
 // converts every exception thrown by plugin code into an Error naming the manifest id.
+//
+// Calls into one instance are serialised (a per-instance mutex), so a plugin never sees two of its
+// calls at once: a lifecycle call from one thread waits for a next_profile() running on another,
+// at most that call's timeout.
 #pragma once
 
+#include <atomic>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <string_view>
 
@@ -25,7 +31,7 @@ class Instance {
 
   [[nodiscard]] const std::string& id() const { return *id_; }
   [[nodiscard]] Kind kind() const { return library_->info().kind; }
-  [[nodiscard]] State state() const { return state_; }
+  [[nodiscard]] State state() const { return state_.load(); }
   [[nodiscard]] const PluginInfo& plugin() const { return library_->info(); }
   // The library, shared: an instance keeps it loaded.
   [[nodiscard]] const std::shared_ptr<PluginLibrary>& library() const { return library_; }
@@ -45,15 +51,21 @@ class Instance {
     return static_cast<Capability*>(p);
   }
 
- protected:
-  // Use instantiate() instead. `id` is heap-held because the plugin's log sink points to it.
-  Instance(std::shared_ptr<PluginLibrary> library, std::unique_ptr<const std::string> id,
+  // Only instantiate() can make one: the constructors take this key.
+  class Key {
+    Key() = default;
+    template <class Derived>
+    friend Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary>, std::string);
+  };
+  // `id` is heap-held because the plugin's log sink points to it.
+  Instance(Key, std::shared_ptr<PluginLibrary> library, std::unique_ptr<const std::string> id,
            Component* component);
-  template <class Derived>
-  friend Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary>,
-                                                      std::string);
 
-  // ok when the state is one of `allowed`; otherwise invalid_state:
+ protected:
+  using Lock = std::unique_lock<std::mutex>;
+  [[nodiscard]] Lock lock() const { return Lock(mutex_); }
+
+  // ok when the state is one of `allowed` (the caller holds the lock); otherwise invalid_state:
   // "robot-link `r1` in inactive state trying move_linear() requiring active".
   [[nodiscard]] Status require(std::string_view call, std::initializer_list<State> allowed) const;
 
@@ -66,19 +78,23 @@ class Instance {
 
  private:
   void* query(std::string_view capability_id) const;
-  Status transition(std::string_view call, std::initializer_list<State> from,
-                    Status (Component::*callback)(), State to);
+  template <class Callback>
+  Status transition(std::string_view call, std::initializer_list<State> from, Callback callback,
+                    State to);
+  Status shutdown_locked();
   [[nodiscard]] Error caught(std::string_view call, std::string_view what);
 
   std::shared_ptr<PluginLibrary> library_;
   std::unique_ptr<const std::string> id_;
   Component* component_;
-  State state_ = State::unconfigured;
+  std::atomic<State> state_ = State::unconfigured;
+  mutable std::mutex mutex_;
 };
 
 class RobotLinkInstance : public Instance {
  public:
   using Interface = RobotLink;
+  using Instance::Instance;
   // States: inactive, active.
   Result<TimedPose> read_pose();
   // Motion capability; all three require the active state.
@@ -86,12 +102,6 @@ class RobotLinkInstance : public Instance {
   Status move_linear(const Pose& target, double speed_mm_s);
   Result<bool> is_moving();
   Status stop();
-
- protected:
-  using Instance::Instance;
-  template <class Derived>
-  friend Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary>,
-                                                      std::string);
 
  private:
   RobotLink& link() const { return static_cast<RobotLink&>(component()); }
@@ -101,38 +111,26 @@ class RobotLinkInstance : public Instance {
 class SensorInstance : public Instance {
  public:
   using Interface = Sensor;
-  Result<Profile> next_profile(Duration timeout);  // active
-
- protected:
   using Instance::Instance;
-  template <class Derived>
-  friend Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary>,
-                                                      std::string);
+  Result<Profile> next_profile(Duration timeout);  // active
 };
 
 class DetectorInstance : public Instance {
  public:
   using Interface = Detector;
-  Result<Detection> detect(const Scan& scan);  // active
-
- protected:
   using Instance::Instance;
-  template <class Derived>
-  friend Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary>,
-                                                      std::string);
+  Result<Detection> detect(const Scan& scan);  // active
 };
 
 class OptimiserInstance : public Instance {
  public:
   using Interface = Optimiser;
+  using Instance::Instance;
   bool accepts(std::string_view problem_type);  // any state but finalized
   Result<Summary> optimise(Problem& problem);   // active; refuses problems it does not accept
 
- protected:
-  using Instance::Instance;
-  template <class Derived>
-  friend Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary>,
-                                                      std::string);
+ private:
+  bool accepts_locked(std::string_view problem_type);
 };
 
 // Creates an instance of `library` under the manifest id `id` through the plugin's create

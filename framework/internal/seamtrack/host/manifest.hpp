@@ -41,7 +41,14 @@ struct Diagnostic {
 // "cell.yaml:12:5: robot.params.rate_hz: 5000 is above the maximum 1000 Hz"
 std::string format_diagnostic(const Diagnostic& d, const std::filesystem::path& file);
 
+// Not assignable: a YAML::Node member assigned to would write into the parsed document.
 struct ComponentEntry {
+  ComponentEntry() = default;
+  ComponentEntry(const ComponentEntry&) = default;
+  ComponentEntry(ComponentEntry&&) = default;
+  ComponentEntry& operator=(const ComponentEntry&) = delete;
+  ComponentEntry& operator=(ComponentEntry&&) = delete;
+
   std::string slot;  // "robot", "sensor", "detectors[0]", ...
   Kind kind = Kind::robot_link;
   std::string id;
@@ -55,7 +62,13 @@ struct ComponentEntry {
 };
 
 struct Manifest {
-  std::filesystem::path file;
+  Manifest() = default;
+  Manifest(const Manifest&) = default;
+  Manifest(Manifest&&) = default;
+  Manifest& operator=(const Manifest&) = delete;
+  Manifest& operator=(Manifest&&) = delete;
+
+  std::filesystem::path file;  // as the user gave it, for messages
   std::string cell;
   std::vector<std::filesystem::path> plugin_paths;  // absolute
   std::optional<ComponentEntry> robot;

@@ -1,4 +1,4 @@
-#include "seamtrack/host/elf_exports.hpp"
+#include "seamtrack/host/elf_reader.hpp"
 
 #include <gtest/gtest.h>
 
@@ -23,13 +23,16 @@ TEST(StandardLibrarySymbols, OwnSymbolsAreNot) {
     EXPECT_FALSE(is_standard_library_symbol(s)) << s;
 }
 
-TEST(ExportedSymbols, ReadsTheDynamicSymbolTableOfALibrary) {
-  auto symbols = exported_symbols(SEAMTRACK_FRAMEWORK_LIBRARY);
-  ASSERT_TRUE(symbols.ok()) << symbols.error().what();
-  EXPECT_NE(std::find(symbols->begin(), symbols->end(), "_ZN9seamtrack17pose_from_yaskawaERKNS_11YaskawaPoseE"),
-            symbols->end());
-  EXPECT_FALSE(exported_symbols("/nonexistent.so").ok());
-  EXPECT_EQ(exported_symbols("/etc/hostname").error().code, ErrorCode::invalid_argument);
+TEST(ElfLinkage, ReadsExportsAndNeededLibrariesOfALibrary) {
+  auto elf = read_elf_linkage(SEAMTRACK_FRAMEWORK_LIBRARY);
+  ASSERT_TRUE(elf.ok()) << elf.error().what();
+  const auto& exported = elf->exported;
+  EXPECT_NE(std::find(exported.begin(), exported.end(),
+                      "_ZN9seamtrack17pose_from_yaskawaERKNS_11YaskawaPoseE"),
+            exported.end());
+  EXPECT_NE(std::find(elf->needed.begin(), elf->needed.end(), "libc.so.6"), elf->needed.end());
+  EXPECT_EQ(read_elf_linkage("/nonexistent.so").error().code, ErrorCode::not_found);
+  EXPECT_EQ(read_elf_linkage("/etc/hostname").error().code, ErrorCode::invalid_argument);
 }
 
 }  // namespace

@@ -1,0 +1,1 @@
+# Detector and optimiser plugins: one add_subdirectory() per folder (none yet; see README.md).

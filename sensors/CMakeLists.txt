@@ -1,0 +1,1 @@
+# Sensor plugins: one add_subdirectory() per folder (none yet; see README.md).
