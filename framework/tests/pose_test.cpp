@@ -55,6 +55,8 @@ TEST(YaskawaPose, RoundTripsRandomPoses) {
     const YaskawaPose in{mm(rng), mm(rng), mm(rng), angle(rng), tilt(rng), angle(rng)};
     const YaskawaPose out = to_yaskawa(pose_from_yaskawa(in));
     EXPECT_NEAR(out.x_mm, in.x_mm, 1e-9);
+    EXPECT_NEAR(out.y_mm, in.y_mm, 1e-9);
+    EXPECT_NEAR(out.z_mm, in.z_mm, 1e-9);
     EXPECT_NEAR(out.rx_deg, in.rx_deg, 1e-7);
     EXPECT_NEAR(out.ry_deg, in.ry_deg, 1e-7);
     EXPECT_NEAR(out.rz_deg, in.rz_deg, 1e-7);
@@ -73,6 +75,16 @@ TEST(YaskawaPose, GimbalLockKeepsTheRotation) {
     EXPECT_DOUBLE_EQ(out.rx_deg, 0);
     EXPECT_NEAR(out.ry_deg, ry_deg, 1e-6);
     EXPECT_TRUE(pose_from_yaskawa(out).linear().isApprox(in.linear(), 1e-9));
+  }
+}
+
+TEST(YaskawaPose, NearGimbalLockTheRotationIsStillExact) {
+  // Close to Ry = 90 deg the angles are ill-conditioned, but the rotation they describe is not.
+  for (double ry_deg : {89.999, 89.99999, -89.9999}) {
+    const Pose in = pose_from_yaskawa({1, 2, 3, 30, ry_deg, 50});
+    const YaskawaPose out = to_yaskawa(in);
+    EXPECT_NEAR(out.ry_deg, ry_deg, 1e-6);
+    EXPECT_TRUE(pose_from_yaskawa(out).linear().isApprox(in.linear(), 1e-9)) << ry_deg;
   }
 }
 

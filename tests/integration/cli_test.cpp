@@ -104,6 +104,55 @@ TEST(Cli, CheckAcceptsTheExampleCell) {
   EXPECT_EQ(j["components"][0]["params"]["seed"], "7");
 }
 
+// Writes `text` to a scratch manifest file and returns its path.
+fs::path scratch_manifest(const std::string& name, const std::string& text) {
+  const fs::path dir = fs::temp_directory_path() / ("seamtrack-manifests-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / name) << text;
+  return dir / name;
+}
+
+TEST(Cli, AManifestsPluginPathsAreSearchedRelativeToIt) {
+  // The fixture directory, named relative to where the manifest is.
+  const fs::path manifest = scratch_manifest("relative.yaml", "");
+  const fs::path relative = fs::relative(kFixtureDir, manifest.parent_path());
+  std::ofstream(manifest) << "cell: c\nplugin_paths: [" << relative.string()
+                          << "]\nrobot: {id: r1, plugin: fixture-robot}\n";
+  const CliRun r = seamtrack("check '" + manifest.string() + "' --json -");
+  EXPECT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["components"][0]["file"], (kFixtureDir / "fixture-robot.so").string());
+}
+
+TEST(Cli, CheckCreatesEachComponentAndReportsAFailingCreateAtItsLine) {
+  const fs::path manifest = scratch_manifest(
+      "create.yaml", "cell: c\nplugin_paths: [" + kFixtureDir.string() +
+                         "]\nrobot: {id: r1, plugin: fixture-robot}\ndetectors:\n"
+                         "  - {id: d1, plugin: broken-constructor-throws}\n");
+  const CliRun r = seamtrack("check '" + manifest.string() + "'");
+  EXPECT_EQ(r.code, 2);  // a plugin that cannot create an instance is refused
+  EXPECT_TRUE(has(r.err, manifest.string() + ":5:22: detectors[0].plugin: plugin "
+                                             "`broken-constructor-throws` (")) << r.err;
+  EXPECT_TRUE(has(r.err, "failed to create an instance: no licence dongle found")) << r.err;
+}
+
+TEST(Cli, InvalidUtf8InAManifestStillGivesValidJson) {
+  const fs::path manifest = scratch_manifest("latin1.yaml", "cell: c\nrobot: {id: r1, plugin: "
+                                                            "simulated-robot}\nw\xe4rme: 1\n");
+  const CliRun r = seamtrack("check '" + manifest.string() + "' --json -");
+  EXPECT_EQ(r.code, 2);
+  const auto j = nlohmann::json::parse(r.out);  // would throw on broken UTF-8
+  ASSERT_EQ(j["errors"].size(), 1u);
+  EXPECT_TRUE(has(j["errors"][0]["message"].get<std::string>(), "unknown key `w\xef\xbf\xbdrme`"));
+}
+
+TEST(Cli, DemoThatCannotWriteItsReportExitsOne) {
+  const CliRun r = seamtrack("demo --side 2 --speed 100 --out /proc/seamtrack-cannot-write --json result.json"
+                             " ; cat result.json");
+  EXPECT_TRUE(has(r.out, "\"exit_code\": 1")) << r.out;
+  EXPECT_TRUE(has(r.err, "choose a writable --out DIR"));
+}
+
 TEST(Cli, CheckOfAMissingFileExitsTwo) {
   const CliRun r = seamtrack("check /nonexistent/cell.yaml");
   EXPECT_EQ(r.code, 2);
@@ -118,10 +167,23 @@ TEST(Cli, PluginsListsFoundAndRefusedAndGoesOn) {
   for (const auto& p : j["plugins"]) names.push_back(p["name"]);
   EXPECT_NE(std::find(names.begin(), names.end(), "simulated-robot"), names.end());
   EXPECT_NE(std::find(names.begin(), names.end(), "fixture-robot"), names.end());
-  EXPECT_EQ(j["refused"].size(), 10u);
+  EXPECT_EQ(j["refused"].size(), 12u);
   EXPECT_TRUE(has(r.err, "refused: " + (kFixtureDir / "broken-wrong-abi.so").string() +
                              ": plugin ABI 2 (built against SDK 9.0.0) does not match host ABI 1"));
   EXPECT_EQ(j["searched"][0]["origin"], "--path");
+}
+
+TEST(Cli, PluginsJsonToAFileAndNothingRefusedWhenTheBuiltInDirectoryIsNamedAgain) {
+  const CliRun r = seamtrack("plugins --json plugins.json && cat plugins.json",
+                             "SEAMTRACK_PLUGIN_PATH='" + testpaths::kPluginDir.string() + "/.'");
+  EXPECT_EQ(r.code, 0);
+  const auto j = nlohmann::json::parse(r.out.substr(r.out.find("{")));
+  EXPECT_EQ(j["refused"].size(), 0u) << j["refused"].dump();
+  EXPECT_EQ(j["searched"].size(), 1u);  // the environment's spelling of the build-tree directory
+  EXPECT_EQ(j["plugins"][0]["name"], "simulated-robot");
+  EXPECT_EQ(j["plugins"][0]["params"][1]["name"], "max_speed_mm_s");
+  EXPECT_EQ(j["plugins"][0]["params"][1]["unit"], "mm/s");
+  EXPECT_EQ(j["plugins"][0]["params"][1]["maximum"], 2000.0);
 }
 
 TEST(Cli, PluginsFromTheEnvironmentPath) {

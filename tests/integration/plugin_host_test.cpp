@@ -36,9 +36,9 @@ bool contains(const std::string& text, const std::string& part) {
 TEST_F(FixtureRegistry, TheHostGoesOnAndLoadsEveryGoodPlugin) {
   for (const char* name : {"fixture-robot", "fixture-sensor", "fixture-detector", "fixture-optimiser"})
     EXPECT_TRUE(registry.find(name).ok()) << name;
-  // Seven broken descriptors, the duplicate, the path name and the text file are refused; the
-  // three whose create fails load (they are refused when instantiated).
-  EXPECT_EQ(registry.refusals().size(), 10u);
+  // Eight broken descriptors, the other-ABI link, the duplicate, the path name and the text file
+  // are refused; the three whose create fails load (they are refused when instantiated).
+  EXPECT_EQ(registry.refusals().size(), 12u);
 }
 
 TEST_F(FixtureRegistry, WrongAbiNamesFileBothVersionsAndTheFix) {
@@ -55,6 +55,21 @@ TEST_F(FixtureRegistry, NewerApiIsRefusedWithBothApiVersions) {
   EXPECT_TRUE(contains(r.error.message, "plugin needs API 2 (built against SDK 0.99.0)"));
   EXPECT_TRUE(contains(r.error.message, "this host provides API 1 (SDK 0.1.0)"));
   EXPECT_EQ(r.name, "broken-newer-api");
+}
+
+TEST_F(FixtureRegistry, NewerApiCallingWhatThisHostLacksStillNamesTheVersions) {
+  // RTLD_NOW fails on the missing function; the lazily loaded descriptor explains why.
+  const Refusal& r = refusal("broken-needs-newer-host");
+  EXPECT_EQ(r.error.message,
+            "plugin needs API 2 (built against SDK 0.2.0) but this host provides API 1 (SDK 0.1.0): "
+            "upgrade seamtrack, or rebuild the plugin against SDK 0.1.0");
+  EXPECT_EQ(r.name, "broken-needs-newer-host");
+}
+
+TEST_F(FixtureRegistry, LinkedAgainstAnotherAbisLibraryIsRefusedBeforeLoading) {
+  EXPECT_EQ(refusal("broken-other-abi-library").error.message,
+            "plugin is linked against libseamtrack.so.99, but this host is libseamtrack.so.1 (ABI 1, "
+            "SDK 0.1.0): rebuild the plugin against seamtrack SDK 0.1.0");
 }
 
 TEST_F(FixtureRegistry, MissingDescriptorSaysWhatToExport) {
@@ -126,13 +141,36 @@ TEST(PluginRegistry, ScansInSortedOrderAndSkipsMissingDirectories) {
   ASSERT_EQ(registry.searched().size(), 2u);
   std::vector<std::string> files;
   for (const auto& p : registry.plugins()) files.push_back(p->info().file.filename().string());
-  EXPECT_TRUE(std::is_sorted(files.begin(), files.end()));
+  EXPECT_EQ(files, (std::vector<std::string>{
+                       "broken-constructor-throws.so", "broken-create-null.so",
+                       "broken-create-throws.so", "fixture-detector.so", "fixture-optimiser.so",
+                       "fixture-robot.so", "fixture-sensor.so"}));
+}
+
+TEST(PluginRegistry, ADirectoryReachedTwiceIsSearchedOnceAndNothingIsItsOwnDuplicate) {
+  const auto dirs = standard_search_dirs({kFixtureDir, kFixtureDir / ".." / kFixtureDir.filename()});
+  EXPECT_EQ(dirs[0].dir, kFixtureDir);
+  EXPECT_NE(dirs[1].dir, kFixtureDir);
+  PluginRegistry registry;
+  registry.scan({{kFixtureDir, "a"}, {kFixtureDir / ".", "b"}});  // scanned twice on purpose
+  EXPECT_EQ(registry.plugins().size(), 7u);
+  EXPECT_EQ(registry.refusals().size(), 12u);
+  for (const auto& r : registry.refusals())
+    EXPECT_EQ(r.error.message.find("duplicate plugin name `fixture-robot`: already provided by " +
+                                   fixture("fixture-robot").string() + ";"),
+              r.file.filename() == "zz-duplicate-name.so" ? 0u : std::string::npos)
+        << r.file << ": " << r.error.message;
 }
 
 TEST(PluginRegistry, SearchOrderPutsTheManifestThenTheEnvironmentFirst) {
+  const char* saved = std::getenv("SEAMTRACK_PLUGIN_PATH");
+  const std::string previous = saved != nullptr ? saved : "";
   ::setenv("SEAMTRACK_PLUGIN_PATH", "/opt/a:/opt/b", 1);
   const auto dirs = standard_search_dirs({"/cell/plugins"});
-  ::unsetenv("SEAMTRACK_PLUGIN_PATH");
+  if (saved != nullptr)
+    ::setenv("SEAMTRACK_PLUGIN_PATH", previous.c_str(), 1);
+  else
+    ::unsetenv("SEAMTRACK_PLUGIN_PATH");
   ASSERT_GE(dirs.size(), 4u);
   EXPECT_EQ(dirs[0].dir, "/cell/plugins");
   EXPECT_EQ(dirs[0].origin, "manifest");

@@ -80,6 +80,9 @@ void PluginRegistry::scan(const std::vector<SearchDir>& dirs) {
 }
 
 Result<std::shared_ptr<PluginLibrary>> PluginRegistry::add_file(const fs::path& file) {
+  std::error_code ec;
+  for (const auto& r : refusals_)  // reached again: the same verdict, recorded once
+    if (fs::equivalent(r.file, file, ec)) return r.error;
   std::string refused_name;
   auto library = PluginLibrary::open(file, &refused_name);
   if (!library) {
@@ -89,7 +92,6 @@ Result<std::shared_ptr<PluginLibrary>> PluginRegistry::add_file(const fs::path& 
   const std::string& name = (*library)->info().name;
   for (const auto& existing : plugins_) {
     if (existing->info().name != name) continue;
-    std::error_code ec;
     if (fs::equivalent(existing->info().file, (*library)->info().file, ec))
       return existing;  // the same file, reached twice
     Error duplicate = make_error(
