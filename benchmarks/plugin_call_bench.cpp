@@ -40,9 +40,11 @@ ParamSet detector_params() {
 // A plugin object created through the descriptor, bypassing the managed instance.
 template <class Interface>
 struct Direct {
-  explicit Direct(std::shared_ptr<PluginLibrary> lib, const ParamSet& params) : library(std::move(lib)) {
+  explicit Direct(std::shared_ptr<PluginLibrary> lib, const ParamSet& params)
+      : library(std::move(lib)) {
     seamtrack_create_context context{sizeof context, "bench", {nullptr, nullptr}};
-    object = static_cast<Interface*>(static_cast<Component*>(library->descriptor().create(&context, nullptr, 0)));
+    object = static_cast<Interface*>(
+        static_cast<Component*>(library->descriptor().create(&context, nullptr, 0)));
     (void)object->on_configure(params);
     (void)object->on_activate();
   }

@@ -12,7 +12,9 @@ json report_manifest(const host::ManifestCheck& check) {
   const host::Manifest& m = check.manifest;
   json errors = json::array();
   for (const auto& d : check.diagnostics) {
-    errors.push_back({{"path", d.path}, {"line", d.mark.line}, {"column", d.mark.column},
+    errors.push_back({{"path", d.path},
+                      {"line", d.mark.line},
+                      {"column", d.mark.column},
                       {"message", d.message}});
     fmt::print(stderr, "{}\n", host::format_diagnostic(d, m.file));
   }
@@ -27,8 +29,11 @@ json report_manifest(const host::ManifestCheck& check) {
                           {"file", c->library ? c->library->info().file.string() : ""},
                           {"params", params}});
   }
-  return {{"manifest", m.file.string()}, {"valid", check.ok()}, {"cell", m.cell},
-          {"errors", errors},            {"components", components}};
+  return {{"manifest", m.file.string()},
+          {"valid", check.ok()},
+          {"cell", m.cell},
+          {"errors", errors},
+          {"components", components}};
 }
 
 Command add_check_command(CLI::App& app, const GlobalOptions& global) {

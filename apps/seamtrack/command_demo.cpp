@@ -22,8 +22,8 @@ using nlohmann::json;
 fs::path default_manifest() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  const fs::path installed = exe.parent_path().parent_path() / SEAMTRACK_INSTALL_CELLS_DIR /
-                             "virtual-cell.yaml";
+  const fs::path installed =
+      exe.parent_path().parent_path() / SEAMTRACK_INSTALL_CELLS_DIR / "virtual-cell.yaml";
   if (!ec && fs::exists(installed)) return installed;
   return fs::path(SEAMTRACK_SOURCE_CELLS_DIR) / "virtual-cell.yaml";
 }
@@ -64,8 +64,9 @@ Result<Run> drive_square(host::RobotLinkInstance& robot, double side_mm, double 
   if (!start) return start.error();
   Run run;
   Pose corner = start->pose;
-  for (const Eigen::Vector3d& step : {Eigen::Vector3d(side_mm, 0, 0), Eigen::Vector3d(0, side_mm, 0),
-                                      Eigen::Vector3d(-side_mm, 0, 0), Eigen::Vector3d(0, -side_mm, 0)}) {
+  for (const Eigen::Vector3d& step :
+       {Eigen::Vector3d(side_mm, 0, 0), Eigen::Vector3d(0, side_mm, 0),
+        Eigen::Vector3d(-side_mm, 0, 0), Eigen::Vector3d(0, -side_mm, 0)}) {
     Pose next = corner;
     next.translation() += step;
     run.legs.push_back({corner, next});
@@ -106,8 +107,8 @@ Result<Run> drive_square(host::RobotLinkInstance& robot, double side_mm, double 
   run.final_error_mm = translation_distance_mm(end->pose, run.legs.back().to);
   run.duration_s = (Timestamp::now() - t0).count() * 1e-9;
   if (run.samples.size() > 1)
-    run.mean_interval_ms = 1e3 * (run.samples.back().t_s - run.samples.front().t_s) /
-                           double(run.samples.size() - 1);
+    run.mean_interval_ms =
+        1e3 * (run.samples.back().t_s - run.samples.front().t_s) / double(run.samples.size() - 1);
   return run;
 }
 
@@ -115,8 +116,8 @@ std::string poses_csv(const Run& run) {
   std::string csv = "t_s,x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg,leg,deviation_mm\n";
   for (const Sample& s : run.samples) {
     const YaskawaPose y = to_yaskawa(s.pose);
-    csv += fmt::format("{:.6f},{:.4f},{:.4f},{:.4f},{:.5f},{:.5f},{:.5f},{},{:.5f}\n", s.t_s, y.x_mm,
-                       y.y_mm, y.z_mm, y.rx_deg, y.ry_deg, y.rz_deg, s.leg, s.deviation_mm);
+    csv += fmt::format("{:.6f},{:.4f},{:.4f},{:.4f},{:.5f},{:.5f},{:.5f},{},{:.5f}\n", s.t_s,
+                       y.x_mm, y.y_mm, y.z_mm, y.rx_deg, y.ry_deg, y.rz_deg, s.leg, s.deviation_mm);
   }
   return csv;
 }
@@ -138,8 +139,9 @@ std::string path_svg(const Run& run) {
     deviation.x.push_back(s.t_s);
     deviation.y.push_back(s.deviation_mm * 1e3);
   }
-  return render_svg({Chart{"Flange path, top view", "X (mm)", "Y (mm)", {commanded, measured}, true},
-                     Chart{"Deviation from the path", "time (s)", "deviation (µm)", {deviation}}});
+  return render_svg(
+      {Chart{"Flange path, top view", "X (mm)", "Y (mm)", {commanded, measured}, true},
+       Chart{"Deviation from the path", "time (s)", "deviation (µm)", {deviation}}});
 }
 
 }  // namespace
@@ -167,7 +169,8 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
   seamtrack demo --out /tmp/report --json -)");
   return [options, &global] {
     Output out(global.json);
-    const fs::path manifest = options->manifest.empty() ? default_manifest() : fs::path(options->manifest);
+    const fs::path manifest =
+        options->manifest.empty() ? default_manifest() : fs::path(options->manifest);
     out.say("[1/4] checking {}", manifest.string());
     host::PluginRegistry registry;
     const host::ManifestCheck check = host::load_manifest(manifest, registry);
@@ -190,10 +193,12 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
     std::error_code ec;
     fs::create_directories(options->out, ec);
     if (ec) {
-      out.fail(make_error(ErrorCode::io, ec.message(), options->out), "choose a writable --out DIR");
+      out.fail(make_error(ErrorCode::io, ec.message(), options->out),
+               "choose a writable --out DIR");
       return out.finish(result, kRuntimeFailure);
     }
-    out.say("[3/4] robot `{}`: square path, {:.0f} mm sides", (*cell)->robot().id(), options->side_mm);
+    out.say("[3/4] robot `{}`: square path, {:.0f} mm sides", (*cell)->robot().id(),
+            options->side_mm);
     auto stats = drive_square((*cell)->robot(), options->side_mm, options->speed_mm_s, out);
     (void)(*cell)->deactivate();
     if (!stats) {
@@ -206,14 +211,15 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
              {"max_path_deviation_mm", stats->max_path_deviation_mm},
              {"final_error_mm", stats->final_error_mm}};
     result["robot_run"] = run;
-    out.say("[4/4] {} poses in {:.2f} s (every {:.1f} ms); max deviation from the path {:.3f} mm, "
-            "final error {:.3f} mm",
-            stats->samples.size(), stats->duration_s, stats->mean_interval_ms,
-            stats->max_path_deviation_mm, stats->final_error_mm);
+    out.say(
+        "[4/4] {} poses in {:.2f} s (every {:.1f} ms); max deviation from the path {:.3f} mm, "
+        "final error {:.3f} mm",
+        stats->samples.size(), stats->duration_s, stats->mean_interval_ms,
+        stats->max_path_deviation_mm, stats->final_error_mm);
     const fs::path dir(options->out);
-    for (const auto& [name, text] : {std::pair{"summary.json", json_text(result)},
-                                     std::pair{"poses.csv", poses_csv(*stats)},
-                                     std::pair{"path.svg", path_svg(*stats)}})
+    for (const auto& [name, text] :
+         {std::pair{"summary.json", json_text(result)}, std::pair{"poses.csv", poses_csv(*stats)},
+          std::pair{"path.svg", path_svg(*stats)}})
       if (Status s = write_file_atomically(dir / name, text); !s) {
         out.fail(s.error());
         return out.finish(result, kRuntimeFailure);

@@ -13,7 +13,9 @@ namespace {
 
 using nlohmann::json;
 
-json bound(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json bound(double v) {
+  return std::isfinite(v) ? json(v) : json(nullptr);
+}
 
 json param_json(const host::ParamInfo& p) {
   json j{{"name", p.name},
@@ -48,7 +50,8 @@ json plugin_json(const host::PluginInfo& info) {
 
 std::string range_text(const host::ParamInfo& p) {
   if (!std::isfinite(p.minimum) && !std::isfinite(p.maximum)) return "";
-  return fmt::format(" in [{}, {}]", std::isfinite(p.minimum) ? fmt::format("{}", p.minimum) : "-inf",
+  return fmt::format(" in [{}, {}]",
+                     std::isfinite(p.minimum) ? fmt::format("{}", p.minimum) : "-inf",
                      std::isfinite(p.maximum) ? fmt::format("{}", p.maximum) : "inf");
 }
 
@@ -67,13 +70,15 @@ int list_plugins(const Output& out, const std::vector<std::string>& extra_dirs, 
     if (!details) continue;
     out.say("    {}", info.file.string());
     for (const auto& p : info.params)
-      out.say("    {:<26} {}{}{}{}  {}", p.name, to_string(p.type), p.unit.empty() ? "" : ", " + p.unit,
+      out.say("    {:<26} {}{}{}{}  {}", p.name, to_string(p.type),
+              p.unit.empty() ? "" : ", " + p.unit,
               p.required ? ", required" : ", default " + to_string(p.default_value), range_text(p),
               p.description);
   }
   if (registry.plugins().empty()) out.say("no plugins found");
   for (const auto& r : registry.refusals()) {
-    result["refused"].push_back({{"file", r.file.string()}, {"name", r.name}, {"reason", r.error.message}});
+    result["refused"].push_back(
+        {{"file", r.file.string()}, {"name", r.name}, {"reason", r.error.message}});
     out.say("refused: {}: {}", r.file.string(), r.error.message);
   }
   std::vector<std::string> where;

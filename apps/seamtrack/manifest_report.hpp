@@ -1,4 +1,4 @@
-// Loading a manifest for a command: diagnostics printed and turned into JSON the same way everywhere.
+// A manifest's diagnostics, printed and turned into JSON the same way by every command.
 #pragma once
 
 #include <filesystem>

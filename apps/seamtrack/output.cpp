@@ -12,8 +12,10 @@ ExitCode exit_code_for(const Error& error) {
   switch (error.code) {
     case ErrorCode::invalid_argument:
     case ErrorCode::incompatible:
-    case ErrorCode::not_found: return kInvalidInput;
-    default: return kRuntimeFailure;
+    case ErrorCode::not_found:
+      return kInvalidInput;
+    default:
+      return kRuntimeFailure;
   }
 }
 

@@ -38,10 +38,14 @@ double tick_step(const Range& r) {
 std::string escape(const std::string& s) {
   std::string out;
   for (char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else
+      out += c;
   }
   return out;
 }
@@ -87,7 +91,8 @@ std::string panel(const Chart& chart, int x0, int width, int height) {
   }
   out += fmt::format(
       "<text x='{}' y='{}' font-size='12' text-anchor='middle'>{}</text>\n"
-      "<text x='{}' y='{}' font-size='12' text-anchor='middle' transform='rotate(-90 {} {})'>{}</text>\n",
+      "<text x='{}' y='{}' font-size='12' text-anchor='middle' transform='rotate(-90 {} "
+      "{})'>{}</text>\n",
       x0 + left + pw / 2, height - 10, escape(chart.x_label), x0 + 16, top + ph / 2, x0 + 16,
       top + ph / 2, escape(chart.y_label));
   for (std::size_t i = 0; i < chart.series.size(); ++i) {
@@ -95,13 +100,14 @@ std::string panel(const Chart& chart, int x0, int width, int height) {
     const std::size_t n = std::min(s.x.size(), s.y.size());
     if (s.markers) {
       for (std::size_t k = 0; k < n; ++k)
-        out += fmt::format("<circle cx='{:.1f}' cy='{:.1f}' r='1.6' fill='{}'/>", sx(s.x[k]), sy(s.y[k]),
-                           s.colour);
+        out += fmt::format("<circle cx='{:.1f}' cy='{:.1f}' r='1.6' fill='{}'/>", sx(s.x[k]),
+                           sy(s.y[k]), s.colour);
     } else {
       std::string points;
-      for (std::size_t k = 0; k < n; ++k) points += fmt::format("{:.1f},{:.1f} ", sx(s.x[k]), sy(s.y[k]));
-      out += fmt::format("<polyline points='{}' fill='none' stroke='{}' stroke-width='1.5'/>", points,
-                         s.colour);
+      for (std::size_t k = 0; k < n; ++k)
+        points += fmt::format("{:.1f},{:.1f} ", sx(s.x[k]), sy(s.y[k]));
+      out += fmt::format("<polyline points='{}' fill='none' stroke='{}' stroke-width='1.5'/>",
+                         points, s.colour);
     }
     const int ly = top + 14 + 16 * static_cast<int>(i);
     out += fmt::format(

@@ -1,13 +1,13 @@
 // example-replay-robot: a vendor-style robot-link plugin written only against the installed SDK.
 // It replays a recorded pose log (CSV: t_s, x_mm, y_mm, z_mm, rx_deg, ry_deg, rz_deg[, ...], with a
-// header line; `seamtrack demo` writes one as poses.csv) in real time from activation, so a recorded
-// robot motion can drive the rest of a cell. Everything a real plugin needs is here: a declared
-// schema, configure/activate/cleanup, errors as values, logging through the host.
+// header line; `seamtrack demo` writes one as poses.csv) in real time from activation, so a
+// recorded robot motion can drive the rest of a cell. Everything a real plugin needs is here: a
+// declared schema, configure/activate/cleanup, errors as values, logging through the host.
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <optional>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <vector>
 
@@ -18,7 +18,8 @@ namespace {
 using namespace seamtrack;
 
 constexpr ParamSpec kParams[] = {
-    param::required(param::string("file", "", nullptr, "pose log to replay (CSV with a header line)")),
+    param::required(
+        param::string("file", "", nullptr, "pose log to replay (CSV with a header line)")),
     param::number("speed_factor", "", 1.0, {0.01, 100.0}, "replay speed relative to the recording"),
     param::boolean("loop", false, "start again at the end instead of holding the last pose"),
 };
@@ -93,8 +94,8 @@ class ReplayRobot final : public RobotLink {
                       : samples_.front().t_s;
     const double span = samples_.back().t_s - samples_.front().t_s;
     if (loop_ && span > 0) t = samples_.front().t_s + std::fmod(t - samples_.front().t_s, span);
-    auto after = std::find_if(samples_.begin(), samples_.end(),
-                              [t](const Sample& s) { return s.t_s >= t; });
+    auto after =
+        std::find_if(samples_.begin(), samples_.end(), [t](const Sample& s) { return s.t_s >= t; });
     if (after == samples_.end()) return TimedPose{now, samples_.back().pose};
     if (after == samples_.begin()) return TimedPose{now, after->pose};
     const Sample& before = *(after - 1);

@@ -6,20 +6,22 @@ namespace seamtrack::host {
 namespace {
 
 TEST(StandardLibrarySymbols, TemplateInstancesOfStdAreRecognised) {
-  for (const char* s : {"_ZNSt6vectorIdSaIdEE17_M_realloc_insertIJRKdEEEvN9__gnu_cxx17__normal_"
-                        "iteratorIPdS1_EEDpOT_",
-                        "_ZTISt18bad_variant_access", "_ZTVSt18bad_variant_access",
-                        "_ZNKSt5ctypeIcE8do_widenEc", "_ZnwmPv", "_ZdlPvm",
-                        "_ZNRSt8__detail9__variant14_UninitializedIdLb1EE6_M_getEv",
-                        "_ZZNSt7__cxx1112basic_stringIcSt11char_traitsIcESaIcEE12_M_constructIPcEEvT_"
-                        "S7_St20forward_iterator_tagEN6_GuardD1Ev",
-                        "_ZSt18generate_canonicalIdLm53ESt23mersenne_twister_engineImLm64EEET_RT1_"})
+  for (const char* s :
+       {"_ZNSt6vectorIdSaIdEE17_M_realloc_insertIJRKdEEEvN9__gnu_cxx17__normal_"
+        "iteratorIPdS1_EEDpOT_",
+        "_ZTISt18bad_variant_access", "_ZTVSt18bad_variant_access", "_ZNKSt5ctypeIcE8do_widenEc",
+        "_ZnwmPv", "_ZdlPvm", "_ZNRSt8__detail9__variant14_UninitializedIdLb1EE6_M_getEv",
+        "_ZZNSt7__cxx1112basic_stringIcSt11char_traitsIcESaIcEE12_M_constructIPcEEvT_"
+        "S7_St20forward_iterator_tagEN6_GuardD1Ev",
+        "_ZSt18generate_canonicalIdLm53ESt23mersenne_twister_engineImLm64EEET_RT1_"})
     EXPECT_TRUE(is_standard_library_symbol(s)) << s;
 }
 
 TEST(StandardLibrarySymbols, OwnSymbolsAreNot) {
-  for (const char* s : {"seamtrack_plugin_descriptor", "_ZN9seamtrack9Component6attachERK24seamtrack_"
-                        "create_context", "_ZTIN12_GLOBAL__N_113FixtureRobotE", "helper"})
+  for (const char* s : {"seamtrack_plugin_descriptor",
+                        "_ZN9seamtrack9Component6attachERK24seamtrack_"
+                        "create_context",
+                        "_ZTIN12_GLOBAL__N_113FixtureRobotE", "helper"})
     EXPECT_FALSE(is_standard_library_symbol(s)) << s;
 }
 

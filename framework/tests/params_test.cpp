@@ -15,12 +15,14 @@ TEST(ParamSpec, HelpersFillTypedDefaultsAndBounds) {
   EXPECT_EQ(std::get<double>(default_value(n)), 250.0);
   EXPECT_EQ(n.minimum, 1);
   EXPECT_EQ(n.maximum, 1000);
-  EXPECT_EQ(std::get<std::int64_t>(default_value(param::integer("port", "", 10040, {1, 65535}, "p"))),
-            10040);
+  EXPECT_EQ(
+      std::get<std::int64_t>(default_value(param::integer("port", "", 10040, {1, 65535}, "p"))),
+      10040);
   EXPECT_EQ(std::get<bool>(default_value(param::boolean("on", true, "b"))), true);
   EXPECT_EQ(std::get<std::string>(default_value(param::string("host", "10.0.0.2", nullptr, "h"))),
             "10.0.0.2");
-  EXPECT_EQ(std::get<std::vector<double>>(default_value(param::number_list("v", "mm", kList, 3, {}, "l"))),
+  EXPECT_EQ(std::get<std::vector<double>>(
+                default_value(param::number_list("v", "mm", kList, 3, {}, "l"))),
             (std::vector<double>{1.0, 2.0, 3.5}));
   EXPECT_EQ(param::required(n).has_default, 0u);
 }

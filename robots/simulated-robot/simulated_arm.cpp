@@ -32,9 +32,9 @@ SimulatedArm::SimulatedArm(const SimulatedArmOptions& options, Timestamp now)
 
 Status SimulatedArm::move_linear(const Pose& target, double speed_mm_s, Timestamp now) {
   if (!(speed_mm_s > 0) || speed_mm_s > options_.max_speed_mm_s)
-    return make_error(ErrorCode::invalid_argument,
-                      fmt::format("speed {} mm/s is outside (0, {}] mm/s", speed_mm_s,
-                                  options_.max_speed_mm_s));
+    return make_error(
+        ErrorCode::invalid_argument,
+        fmt::format("speed {} mm/s is outside (0, {}] mm/s", speed_mm_s, options_.max_speed_mm_s));
   if (is_moving(now))
     return make_error(ErrorCode::invalid_state,
                       "a move is still running; wait until is_moving() is false, or stop()");
@@ -66,7 +66,8 @@ Pose SimulatedArm::measured_at(Timestamp t) {
   const Eigen::Vector3d dr(unit(rng_), unit(rng_), unit(rng_));
   pose.translation() += options_.repeatability_mm * dp;
   const Eigen::Vector3d w = options_.repeatability_deg * kRad * dr;  // small rotation vector
-  if (w.norm() > 0) pose.linear() = pose.linear() * Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+  if (w.norm() > 0)
+    pose.linear() = pose.linear() * Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
   return pose;
 }
 

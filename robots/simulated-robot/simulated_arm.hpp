@@ -17,11 +17,11 @@ namespace seamtrack::sim {
 struct SimulatedArmOptions {
   // Start pose of the flange in the base frame: X, Y, Z (mm), Rx, Ry, Rz (deg), R = Rz*Ry*Rx.
   std::array<double, 6> home = {0.0, 0.0, 400.0, 180.0, 0.0, 0.0};
-  double max_speed_mm_s = 250.0;            // fastest linear speed a move may command
-  double max_rotation_speed_deg_s = 90.0;   // fastest reorientation
-  double repeatability_mm = 0.02;           // sigma of the position noise, per axis
-  double repeatability_deg = 0.002;         // sigma of the orientation noise, per axis
-  std::uint64_t seed = 1;                   // noise generator seed
+  double max_speed_mm_s = 250.0;           // fastest linear speed a move may command
+  double max_rotation_speed_deg_s = 90.0;  // fastest reorientation
+  double repeatability_mm = 0.02;          // sigma of the position noise, per axis
+  double repeatability_deg = 0.002;        // sigma of the orientation noise, per axis
+  std::uint64_t seed = 1;                  // noise generator seed
 
   [[nodiscard]] Status validate() const;
 };

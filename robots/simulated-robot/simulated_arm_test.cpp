@@ -25,7 +25,9 @@ Pose shifted(const Pose& p, double dx, double dy, double dz) {
   return q;
 }
 
-TEST(SimulatedArmOptions, DefaultsAreValid) { EXPECT_TRUE(SimulatedArmOptions{}.validate().ok()); }
+TEST(SimulatedArmOptions, DefaultsAreValid) {
+  EXPECT_TRUE(SimulatedArmOptions{}.validate().ok());
+}
 
 TEST(SimulatedArmOptions, ValidateNamesEveryBrokenField) {
   SimulatedArmOptions o;
@@ -105,7 +107,7 @@ TEST(SimulatedArm, NoiseHasTheConfiguredSigmaAndRepeatsForASeed) {
     sum_sq += (pa.translation() - nominal.translation()).squaredNorm();
     angle_sq += std::pow(rotation_distance_rad(pa, nominal) * 180 / M_PI, 2);
   }
-  EXPECT_NEAR(std::sqrt(sum_sq / (3.0 * n)), 0.05, 0.05 * 0.03);   // per-axis sigma
+  EXPECT_NEAR(std::sqrt(sum_sq / (3.0 * n)), 0.05, 0.05 * 0.03);  // per-axis sigma
   EXPECT_NEAR(std::sqrt(angle_sq / (3.0 * n)), 0.01, 0.01 * 0.03);
   SimulatedArmOptions other = o;
   other.seed = 2;

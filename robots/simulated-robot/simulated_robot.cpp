@@ -20,7 +20,8 @@ constexpr ParamSpec kParams[] = {
     param::number("max_speed_mm_s", "mm/s", kDefaults.max_speed_mm_s, {0.1, 2000.0},
                   "fastest linear speed a move may command"),
     param::number("max_rotation_speed_deg_s", "deg/s", kDefaults.max_rotation_speed_deg_s,
-                  {0.1, 720.0}, "fastest reorientation; a move takes as long as the slower of the two"),
+                  {0.1, 720.0},
+                  "fastest reorientation; a move takes as long as the slower of the two"),
     param::number("repeatability_mm", "mm", kDefaults.repeatability_mm, {0.0, 5.0},
                   "standard deviation of the position noise of each reported pose, per axis"),
     param::number("repeatability_deg", "deg", kDefaults.repeatability_deg, {0.0, 1.0},
@@ -90,4 +91,5 @@ class SimulatedRobot final : public RobotLink, public Motion {
 }  // namespace
 
 SEAMTRACK_PLUGIN(SimulatedRobot, "simulated-robot", "0.1.0", "seamtrack",
-                 "in-process robot for the virtual cell: linear moves, repeatability noise", kParams)
+                 "in-process robot for the virtual cell: linear moves, repeatability noise",
+                 kParams)

@@ -39,12 +39,15 @@ CliRun seamtrack(const std::string& args, const std::string& env = "") {
   const std::string command = "cd '" + dir.string() + "' && { " + env + " '" + kSeamtrack.string() +
                               "' " + args + "; } >out.txt 2>err.txt";
   const int status = std::system(command.c_str());
-  CliRun r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "out.txt"), slurp(dir / "err.txt")};
+  CliRun r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "out.txt"),
+           slurp(dir / "err.txt")};
   fs::remove_all(dir);
   return r;
 }
 
-bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 TEST(Cli, VersionNamesTheAbi) {
   const CliRun r = seamtrack("--version");
@@ -70,7 +73,8 @@ TEST(Cli, CheckReportsAllThreeMistakesWithLinesAndExitsTwo) {
   const std::string file = (kSourceDir / "tests/manifests/three-mistakes.yaml").string();
   const CliRun r = seamtrack("check '" + file + "'");
   EXPECT_EQ(r.code, 2);
-  EXPECT_TRUE(has(r.err, file + ":12:1: detectrs: unknown key `detectrs`; did you mean `detectors`?"))
+  EXPECT_TRUE(
+      has(r.err, file + ":12:1: detectrs: unknown key `detectrs`; did you mean `detectors`?"))
       << r.err;
   EXPECT_TRUE(has(r.err, file + ":9:21: robot.params.max_speed_mm_s: 5000 is above the maximum "
                                 "2000 mm/s"))
@@ -94,8 +98,9 @@ TEST(Cli, CheckJsonListsTheErrors) {
 }
 
 TEST(Cli, CheckAcceptsTheExampleCell) {
-  const CliRun r = seamtrack("check '" + (kSourceDir / "examples/cells/virtual-cell.yaml").string() +
-                          "' --json result.json && cat result.json");
+  const CliRun r =
+      seamtrack("check '" + (kSourceDir / "examples/cells/virtual-cell.yaml").string() +
+                "' --json result.json && cat result.json");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(has(r.out, "cell `virtual-cell` is valid"));
   const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
@@ -106,7 +111,8 @@ TEST(Cli, CheckAcceptsTheExampleCell) {
 
 // Writes `text` to a scratch manifest file and returns its path.
 fs::path scratch_manifest(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::temp_directory_path() / ("seamtrack-manifests-" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("seamtrack-manifests-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::ofstream(dir / name) << text;
   return dir / name;
@@ -125,20 +131,22 @@ TEST(Cli, AManifestsPluginPathsAreSearchedRelativeToIt) {
 }
 
 TEST(Cli, CheckCreatesEachComponentAndReportsAFailingCreateAtItsLine) {
-  const fs::path manifest = scratch_manifest(
-      "create.yaml", "cell: c\nplugin_paths: [" + kFixtureDir.string() +
-                         "]\nrobot: {id: r1, plugin: fixture-robot}\ndetectors:\n"
-                         "  - {id: d1, plugin: broken-constructor-throws}\n");
+  const fs::path manifest =
+      scratch_manifest("create.yaml", "cell: c\nplugin_paths: [" + kFixtureDir.string() +
+                                          "]\nrobot: {id: r1, plugin: fixture-robot}\ndetectors:\n"
+                                          "  - {id: d1, plugin: broken-constructor-throws}\n");
   const CliRun r = seamtrack("check '" + manifest.string() + "'");
   EXPECT_EQ(r.code, 2);  // a plugin that cannot create an instance is refused
   EXPECT_TRUE(has(r.err, manifest.string() + ":5:22: detectors[0].plugin: plugin "
-                                             "`broken-constructor-throws` (")) << r.err;
+                                             "`broken-constructor-throws` ("))
+      << r.err;
   EXPECT_TRUE(has(r.err, "failed to create an instance: no licence dongle found")) << r.err;
 }
 
 TEST(Cli, InvalidUtf8InAManifestStillGivesValidJson) {
-  const fs::path manifest = scratch_manifest("latin1.yaml", "cell: c\nrobot: {id: r1, plugin: "
-                                                            "simulated-robot}\nw\xe4rme: 1\n");
+  const fs::path manifest = scratch_manifest("latin1.yaml",
+                                             "cell: c\nrobot: {id: r1, plugin: "
+                                             "simulated-robot}\nw\xe4rme: 1\n");
   const CliRun r = seamtrack("check '" + manifest.string() + "' --json -");
   EXPECT_EQ(r.code, 2);
   const auto j = nlohmann::json::parse(r.out);  // would throw on broken UTF-8
@@ -147,8 +155,9 @@ TEST(Cli, InvalidUtf8InAManifestStillGivesValidJson) {
 }
 
 TEST(Cli, DemoThatCannotWriteItsReportExitsOne) {
-  const CliRun r = seamtrack("demo --side 2 --speed 100 --out /proc/seamtrack-cannot-write --json result.json"
-                             " ; cat result.json");
+  const CliRun r = seamtrack(
+      "demo --side 2 --speed 100 --out /proc/seamtrack-cannot-write --json result.json"
+      " ; cat result.json");
   EXPECT_TRUE(has(r.out, "\"exit_code\": 1")) << r.out;
   EXPECT_TRUE(has(r.err, "choose a writable --out DIR"));
 }
@@ -194,7 +203,8 @@ TEST(Cli, PluginsFromTheEnvironmentPath) {
 }
 
 TEST(Cli, ConformanceKitFailsABrokenPluginWithExitTwo) {
-  const CliRun r = seamtrack("plugins --check '" + (kFixtureDir / "broken-create-null.so").string() + "'");
+  const CliRun r =
+      seamtrack("plugins --check '" + (kFixtureDir / "broken-create-null.so").string() + "'");
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(has(r.out, "FAIL create/destroy: one instance"));
   EXPECT_TRUE(has(r.out, "DOES NOT CONFORM"));
@@ -206,7 +216,7 @@ TEST(Cli, ConformanceKitNeedsRequiredParameters) {
   EXPECT_EQ(without.code, 2);
   EXPECT_TRUE(has(without.out, "missing required parameter `threshold_dn`"));
   const CliRun with = seamtrack("plugins --check '" + lib + "' --params params.yaml",
-                             "echo 'threshold_dn: 20' > params.yaml &&");
+                                "echo 'threshold_dn: 20' > params.yaml &&");
   EXPECT_EQ(with.code, 0) << with.out;
   EXPECT_TRUE(has(with.out, "conforms"));
 }
@@ -214,7 +224,8 @@ TEST(Cli, ConformanceKitNeedsRequiredParameters) {
 TEST(Cli, DemoRunsTheVirtualCellAndWritesAReport) {
   const CliRun r = seamtrack(
       "demo --side 10 --speed 100 --json - && cat seamtrack-demo/summary.json >&2 && "
-      "grep -o '<circle' seamtrack-demo/path.svg | wc -l >&2 && head -1 seamtrack-demo/poses.csv >&2");
+      "grep -o '<circle' seamtrack-demo/path.svg | wc -l >&2 && head -1 seamtrack-demo/poses.csv "
+      ">&2");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["manifest"]["valid"], true);
@@ -224,7 +235,8 @@ TEST(Cli, DemoRunsTheVirtualCellAndWritesAReport) {
   EXPECT_LT(run["final_error_mm"].get<double>(), 0.2);
   EXPECT_TRUE(has(r.err, "\"robot_run\""));  // the summary file exists
   EXPECT_TRUE(has(r.err, "[4/4]"));
-  EXPECT_TRUE(has(r.err, "\n" + std::to_string(run["samples"].get<int>()) + "\n"));  // one dot a pose
+  EXPECT_TRUE(
+      has(r.err, "\n" + std::to_string(run["samples"].get<int>()) + "\n"));  // one dot a pose
   EXPECT_TRUE(has(r.err, "t_s,x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg,leg,deviation_mm"));
 }
 

@@ -49,7 +49,8 @@ TEST(Lifecycle, MotionIsRefusedUnlessActiveWithTheLibcameraStyleMessage) {
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.error().code, ErrorCode::invalid_state);
   EXPECT_EQ(s.error().source, "r1");
-  EXPECT_EQ(s.error().message, "robot-link `r1` in inactive state trying move_linear() requiring active");
+  EXPECT_EQ(s.error().message,
+            "robot-link `r1` in inactive state trying move_linear() requiring active");
   EXPECT_TRUE(r1->read_pose().ok());  // reading is allowed when inactive
   ASSERT_TRUE(r1->activate().ok());
   EXPECT_TRUE(r1->move_linear(Pose::Identity(), 10).ok());
@@ -57,8 +58,9 @@ TEST(Lifecycle, MotionIsRefusedUnlessActiveWithTheLibcameraStyleMessage) {
 
 TEST(Lifecycle, EveryTransitionIsCheckedAgainstTheState) {
   auto r1 = robot();
-  EXPECT_EQ(r1->read_pose().error().message,
-            "robot-link `r1` in unconfigured state trying read_pose() requiring inactive or active");
+  EXPECT_EQ(
+      r1->read_pose().error().message,
+      "robot-link `r1` in unconfigured state trying read_pose() requiring inactive or active");
   EXPECT_EQ(r1->activate().error().message,
             "robot-link `r1` in unconfigured state trying activate() requiring inactive");
   EXPECT_EQ(r1->deactivate().error().message,
@@ -93,9 +95,10 @@ TEST(Lifecycle, AThrowingCallBecomesAnErrorNamingTheIdAndTheExceptionAndRecovers
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.error().code, ErrorCode::plugin_failure);
   EXPECT_EQ(s.error().source, "cell-robot");
-  EXPECT_EQ(s.error().message,
-            "plugin `fixture-robot` threw std::runtime_error(\"configure exploded\") in configure(); "
-            "the instance is now in the error state (recover() or shutdown())");
+  EXPECT_EQ(
+      s.error().message,
+      "plugin `fixture-robot` threw std::runtime_error(\"configure exploded\") in configure(); "
+      "the instance is now in the error state (recover() or shutdown())");
   EXPECT_EQ(r1->state(), State::error);
   EXPECT_EQ(r1->read_pose().error().code, ErrorCode::invalid_state);
   ASSERT_TRUE(r1->recover().ok());
@@ -128,8 +131,9 @@ TEST(Instantiate, CreateThatThrowsIsRefusedWithItsOwnMessage) {
 TEST(Instantiate, CreateThatReturnsNullIsRefusedWithItsOwnMessage) {
   auto r = instantiate<DetectorInstance>(open("broken-create-null"), "d1");
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("failed to create an instance: it returned null without a reason"),
-            std::string::npos);
+  EXPECT_NE(
+      r.error().message.find("failed to create an instance: it returned null without a reason"),
+      std::string::npos);
 }
 
 TEST(Instantiate, AThrowingConstructorIsCaughtInsideThePlugin) {
@@ -142,7 +146,8 @@ TEST(Instantiate, AThrowingConstructorIsCaughtInsideThePlugin) {
 TEST(Instantiate, TheKindMustMatchTheSlot) {
   auto r = instantiate<SensorInstance>(open("fixture-robot"), "s1");
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().message, "plugin `fixture-robot` is a robot-link, but a sensor is needed here");
+  EXPECT_EQ(r.error().message,
+            "plugin `fixture-robot` is a robot-link, but a sensor is needed here");
 }
 
 TEST(Instantiate, AnInstanceKeepsItsLibraryLoadedUntilItIsDestroyed) {
@@ -175,7 +180,8 @@ TEST(Instances, SensorAndOptimiserCallsGoThroughTheGuards) {
   sp.set("columns", std::int64_t{8});
   sp.set("row_px", 300.0);
   ASSERT_TRUE((*s)->configure(sp).ok());
-  EXPECT_EQ((*s)->next_profile(std::chrono::milliseconds(1)).error().code, ErrorCode::invalid_state);
+  EXPECT_EQ((*s)->next_profile(std::chrono::milliseconds(1)).error().code,
+            ErrorCode::invalid_state);
   ASSERT_TRUE((*s)->activate().ok());
   auto profile = (*s)->next_profile(std::chrono::milliseconds(1));
   ASSERT_TRUE(profile.ok());

@@ -23,8 +23,8 @@ class ManifestTest : public ::testing::Test {
     resolve_plugins(*result, *registry);
     std::vector<std::string> out;
     for (const auto& d : result->diagnostics)
-      out.push_back(std::to_string(d.mark.line) + ":" + std::to_string(d.mark.column) + " " + d.path +
-                    ": " + d.message);
+      out.push_back(std::to_string(d.mark.line) + ":" + std::to_string(d.mark.column) + " " +
+                    d.path + ": " + d.message);
     return out;
   }
 
@@ -82,14 +82,16 @@ detectrs: []
 TEST_F(ManifestTest, UnknownParameterGetsADidYouMean) {
   const auto d = check("cell: c\nrobot: {id: r1, plugin: fixture-robot, params: {rate: 5}}\n");
   ASSERT_EQ(d.size(), 1u);
-  EXPECT_EQ(d[0], "2:49 robot.params.rate: unknown parameter `rate` of plugin `fixture-robot`; did "
-                  "you mean `rate_hz`?");
+  EXPECT_EQ(d[0],
+            "2:49 robot.params.rate: unknown parameter `rate` of plugin `fixture-robot`; did "
+            "you mean `rate_hz`?");
 }
 
 TEST_F(ManifestTest, UnknownParameterWithoutANearNameListsTheParameters) {
   const auto d = check("cell: c\nrobot: {id: r1, plugin: fixture-robot, params: {colour: red}}\n");
   ASSERT_EQ(d.size(), 1u);
-  EXPECT_NE(d[0].find("(it takes: pose, rate_hz, retries, verbose, mode, address)"), std::string::npos);
+  EXPECT_NE(d[0].find("(it takes: pose, rate_hz, retries, verbose, mode, address)"),
+            std::string::npos);
 }
 
 TEST_F(ManifestTest, WrongTypesAreReportedPerValue) {
@@ -116,49 +118,59 @@ robot:
 }
 
 TEST_F(ManifestTest, QuotedNumbersAreTextNotNumbers) {
-  const auto d = check("cell: c\nrobot: {id: r1, plugin: fixture-robot, params: {rate_hz: '250', "
-                       "verbose: \"true\", address: 10}}\n");
+  const auto d = check(
+      "cell: c\nrobot: {id: r1, plugin: fixture-robot, params: {rate_hz: '250', "
+      "verbose: \"true\", address: 10}}\n");
   ASSERT_EQ(d.size(), 2u);  // an unquoted 10 is fine as text
-  EXPECT_EQ(d[0], "2:58 robot.params.rate_hz: expected a number, got the text \"250\"; remove the "
-                  "quotes");
-  EXPECT_EQ(d[1], "2:74 robot.params.verbose: expected true or false, got the text \"true\"; remove "
-                  "the quotes");
+  EXPECT_EQ(d[0],
+            "2:58 robot.params.rate_hz: expected a number, got the text \"250\"; remove the "
+            "quotes");
+  EXPECT_EQ(d[1],
+            "2:74 robot.params.verbose: expected true or false, got the text \"true\"; remove "
+            "the quotes");
 }
 
 TEST_F(ManifestTest, ListElementsAreRangeChecked) {
-  const auto d =
-      check("cell: c\nrobot: {id: r1, plugin: fixture-robot, params: {pose: [0, 0, 5000, 0, 0, 0]}}\n");
+  const auto d = check(
+      "cell: c\nrobot: {id: r1, plugin: fixture-robot, params: {pose: [0, 0, 5000, 0, 0, 0]}}\n");
   ASSERT_EQ(d.size(), 1u);
   EXPECT_NE(d[0].find("robot.params.pose: element 2 = 5000 is above the maximum 1000 mm, deg"),
             std::string::npos);
 }
 
 TEST_F(ManifestTest, MissingRequiredParameterSaysWhatItIs) {
-  const auto d = check("cell: c\nrobot: {id: r1, plugin: fixture-robot}\n"
-                       "detectors:\n  - id: d1\n    plugin: fixture-detector\n");
+  const auto d = check(
+      "cell: c\nrobot: {id: r1, plugin: fixture-robot}\n"
+      "detectors:\n  - id: d1\n    plugin: fixture-detector\n");
   ASSERT_EQ(d.size(), 1u);
-  EXPECT_EQ(d[0], "4:5 detectors[0].params.threshold_dn: missing required parameter `threshold_dn` "
-                  "(number DN: minimum intensity of a point to count)");
+  EXPECT_EQ(d[0],
+            "4:5 detectors[0].params.threshold_dn: missing required parameter `threshold_dn` "
+            "(number DN: minimum intensity of a point to count)");
 }
 
 TEST_F(ManifestTest, UnknownPluginAndWrongKindAreErrorsAtThePluginValue) {
-  const auto d = check("cell: c\nrobot: {id: r1, plugin: fixture-detector}\n"
-                       "sensor: {id: s1, plugin: no-such-sensor}\n");
+  const auto d = check(
+      "cell: c\nrobot: {id: r1, plugin: fixture-detector}\n"
+      "sensor: {id: s1, plugin: no-such-sensor}\n");
   ASSERT_EQ(d.size(), 2u);
-  EXPECT_EQ(d[0], "2:25 robot.plugin: plugin `fixture-detector` is a detector, but `robot` needs a "
-                  "robot-link");
-  EXPECT_NE(d[1].find("3:26 sensor.plugin: unknown plugin `no-such-sensor`; found: "), std::string::npos);
+  EXPECT_EQ(d[0],
+            "2:25 robot.plugin: plugin `fixture-detector` is a detector, but `robot` needs a "
+            "robot-link");
+  EXPECT_NE(d[1].find("3:26 sensor.plugin: unknown plugin `no-such-sensor`; found: "),
+            std::string::npos);
   EXPECT_NE(d[1].find("searched: " + kFixtureDir.string()), std::string::npos);
 }
 
 TEST_F(ManifestTest, IdsAreCheckedAndUnique) {
-  const auto d = check("cell: c\nrobot: {id: r1, plugin: fixture-robot}\n"
-                       "sensor: {id: r1, plugin: fixture-sensor}\n"
-                       "detectors: [{id: 'D 1', plugin: fixture-detector, params: {threshold_dn: 1}}]\n");
+  const auto d = check(
+      "cell: c\nrobot: {id: r1, plugin: fixture-robot}\n"
+      "sensor: {id: r1, plugin: fixture-sensor}\n"
+      "detectors: [{id: 'D 1', plugin: fixture-detector, params: {threshold_dn: 1}}]\n");
   ASSERT_EQ(d.size(), 2u);
   EXPECT_EQ(d[0], "3:14 sensor.id: id `r1` is used twice; every component needs its own id");
-  EXPECT_EQ(d[1], "4:18 detectors[0].id: id \"D 1\" must match [a-z][a-z0-9_-]* (at most 64 "
-                  "characters)");
+  EXPECT_EQ(d[1],
+            "4:18 detectors[0].id: id \"D 1\" must match [a-z][a-z0-9_-]* (at most 64 "
+            "characters)");
 }
 
 TEST_F(ManifestTest, MissingCellAndRobotAndBadShapes) {
@@ -206,7 +218,8 @@ TEST(ManifestFiles, AnUnreadableFileIsOneDiagnostic) {
 
 TEST(ManifestFiles, EveryExampleCellIsValid) {
   std::size_t n = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(testpaths::kSourceDir / "examples/cells")) {
+  for (const auto& entry :
+       std::filesystem::directory_iterator(testpaths::kSourceDir / "examples/cells")) {
     if (entry.path().extension() != ".yaml") continue;
     PluginRegistry registry;
     const ManifestCheck c = load_manifest(entry.path(), registry);

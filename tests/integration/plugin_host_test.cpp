@@ -34,7 +34,8 @@ bool contains(const std::string& text, const std::string& part) {
 }
 
 TEST_F(FixtureRegistry, TheHostGoesOnAndLoadsEveryGoodPlugin) {
-  for (const char* name : {"fixture-robot", "fixture-sensor", "fixture-detector", "fixture-optimiser"})
+  for (const char* name :
+       {"fixture-robot", "fixture-sensor", "fixture-detector", "fixture-optimiser"})
     EXPECT_TRUE(registry.find(name).ok()) << name;
   // Eight broken descriptors, the other-ABI link, the duplicate, the path name and the text file
   // are refused; the three whose create fails load (they are refused when instantiated).
@@ -60,16 +61,18 @@ TEST_F(FixtureRegistry, NewerApiIsRefusedWithBothApiVersions) {
 TEST_F(FixtureRegistry, NewerApiCallingWhatThisHostLacksStillNamesTheVersions) {
   // RTLD_NOW fails on the missing function; the lazily loaded descriptor explains why.
   const Refusal& r = refusal("broken-needs-newer-host");
-  EXPECT_EQ(r.error.message,
-            "plugin needs API 2 (built against SDK 0.2.0) but this host provides API 1 (SDK 0.1.0): "
-            "upgrade seamtrack, or rebuild the plugin against SDK 0.1.0");
+  EXPECT_EQ(
+      r.error.message,
+      "plugin needs API 2 (built against SDK 0.2.0) but this host provides API 1 (SDK 0.1.0): "
+      "upgrade seamtrack, or rebuild the plugin against SDK 0.1.0");
   EXPECT_EQ(r.name, "broken-needs-newer-host");
 }
 
 TEST_F(FixtureRegistry, LinkedAgainstAnotherAbisLibraryIsRefusedBeforeLoading) {
-  EXPECT_EQ(refusal("broken-other-abi-library").error.message,
-            "plugin is linked against libseamtrack.so.99, but this host is libseamtrack.so.1 (ABI 1, "
-            "SDK 0.1.0): rebuild the plugin against seamtrack SDK 0.1.0");
+  EXPECT_EQ(
+      refusal("broken-other-abi-library").error.message,
+      "plugin is linked against libseamtrack.so.99, but this host is libseamtrack.so.1 (ABI 1, "
+      "SDK 0.1.0): rebuild the plugin against seamtrack SDK 0.1.0");
 }
 
 TEST_F(FixtureRegistry, MissingDescriptorSaysWhatToExport) {
@@ -105,8 +108,9 @@ TEST_F(FixtureRegistry, ABrokenSchemaIsRefusedNamingTheParameter) {
 TEST_F(FixtureRegistry, DuplicateNameKeepsTheFirstAndNamesIt) {
   const Refusal& r = refusal("zz-duplicate-name");
   EXPECT_EQ(r.name, "fixture-robot");
-  EXPECT_TRUE(contains(r.error.message, "duplicate plugin name `fixture-robot`: already provided by " +
-                                            fixture("fixture-robot").string()));
+  EXPECT_TRUE(
+      contains(r.error.message, "duplicate plugin name `fixture-robot`: already provided by " +
+                                    fixture("fixture-robot").string()));
   EXPECT_EQ((*registry.find("fixture-robot"))->info().file, fixture("fixture-robot"));
 }
 
@@ -123,7 +127,8 @@ TEST_F(FixtureRegistry, UnknownNameListsPluginsFoundAndDirectoriesSearched) {
   const auto r = registry.find("fixture-robt");
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::not_found);
-  EXPECT_TRUE(contains(r.error().message, "unknown plugin `fixture-robt`; did you mean `fixture-robot`?"));
+  EXPECT_TRUE(
+      contains(r.error().message, "unknown plugin `fixture-robt`; did you mean `fixture-robot`?"));
   EXPECT_TRUE(contains(r.error().message, "found: broken-constructor-throws, broken-create-null"));
   EXPECT_TRUE(contains(r.error().message, "searched: " + kFixtureDir.string() + " (test)"));
 }
@@ -141,14 +146,15 @@ TEST(PluginRegistry, ScansInSortedOrderAndSkipsMissingDirectories) {
   ASSERT_EQ(registry.searched().size(), 2u);
   std::vector<std::string> files;
   for (const auto& p : registry.plugins()) files.push_back(p->info().file.filename().string());
-  EXPECT_EQ(files, (std::vector<std::string>{
-                       "broken-constructor-throws.so", "broken-create-null.so",
-                       "broken-create-throws.so", "fixture-detector.so", "fixture-optimiser.so",
-                       "fixture-robot.so", "fixture-sensor.so"}));
+  EXPECT_EQ(files, (std::vector<std::string>{"broken-constructor-throws.so",
+                                             "broken-create-null.so", "broken-create-throws.so",
+                                             "fixture-detector.so", "fixture-optimiser.so",
+                                             "fixture-robot.so", "fixture-sensor.so"}));
 }
 
 TEST(PluginRegistry, ADirectoryReachedTwiceIsSearchedOnceAndNothingIsItsOwnDuplicate) {
-  const auto dirs = standard_search_dirs({kFixtureDir, kFixtureDir / ".." / kFixtureDir.filename()});
+  const auto dirs =
+      standard_search_dirs({kFixtureDir, kFixtureDir / ".." / kFixtureDir.filename()});
   EXPECT_EQ(dirs[0].dir, kFixtureDir);
   EXPECT_NE(dirs[1].dir, kFixtureDir);
   PluginRegistry registry;

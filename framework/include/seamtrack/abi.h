@@ -1,12 +1,12 @@
 /* seamtrack plugin ABI: the one door of every plugin library.
  *
- * A plugin library exports exactly one symbol, `seamtrack_plugin_descriptor`, an `extern "C"` function
- * returning a pointer to a static, immutable descriptor. The host calls it right after
+ * A plugin library exports exactly one symbol, `seamtrack_plugin_descriptor`, an `extern "C"`
+ * function returning a pointer to a static, immutable descriptor. The host calls it right after
  * dlopen(RTLD_NOW | RTLD_LOCAL) and checks, before any other plugin code runs:
  *   - struct_size covers the frozen prefix, then abi_version == SEAMTRACK_ABI_VERSION (breaking
  *     changes bump this), then struct_size covers this ABI's whole descriptor,
- *   - api_version <= the host's SEAMTRACK_API_VERSION (additions bump this; a plugin built against a
- *     newer API may call what this host lacks),
+ *   - api_version <= the host's SEAMTRACK_API_VERSION (additions bump this; a plugin built
+ *     against a newer API may call what this host lacks),
  *   - stdlib_tag equal to the host's (the instance interfaces are C++ classes),
  *   - a known kind and a name without path characters.
  * This header is plain C so that the layout is unambiguous; fields are only ever appended.
@@ -49,15 +49,15 @@ typedef enum seamtrack_param_type {
   SEAMTRACK_PARAM_NUMBER_LIST = 5
 } seamtrack_param_type;
 
-/* One declared parameter. Defaults and bounds are typed; the host validates manifests against them. */
+/* One declared parameter. Defaults and bounds are typed; the host checks manifests against them. */
 typedef struct seamtrack_param_spec {
-  const char* name;        /* [a-z][a-z0-9_]*, unique within the plugin */
-  uint32_t type;           /* seamtrack_param_type */
-  const char* unit;        /* "mm", "deg", "Hz", ... or "" when dimensionless */
-  uint32_t has_default;    /* 0: the manifest must set it */
-  double default_number;   /* BOOL (0/1), INTEGER (integral value) and NUMBER defaults */
-  const char* default_string;   /* STRING default */
-  const double* default_list;   /* NUMBER_LIST default */
+  const char* name;           /* [a-z][a-z0-9_]*, unique within the plugin */
+  uint32_t type;              /* seamtrack_param_type */
+  const char* unit;           /* "mm", "deg", "Hz", ... or "" when dimensionless */
+  uint32_t has_default;       /* 0: the manifest must set it */
+  double default_number;      /* BOOL (0/1), INTEGER (integral value) and NUMBER defaults */
+  const char* default_string; /* STRING default */
+  const double* default_list; /* NUMBER_LIST default */
   uint32_t default_list_size;
   double minimum;          /* inclusive bounds for INTEGER, NUMBER and every NUMBER_LIST element; */
   double maximum;          /* -HUGE_VAL / HUGE_VAL when unbounded */
@@ -78,20 +78,20 @@ typedef struct seamtrack_create_context {
   seamtrack_log_sink log;
 } seamtrack_create_context;
 
-/* The first six fields (struct_size .. sdk_version) are frozen across every ABI version, so that any
- * host can name any plugin and say which SDK it was built against when refusing it. */
+/* The first six fields (struct_size .. sdk_version) are frozen across every ABI version, so that
+ * any host can name any plugin and say which SDK it was built against when refusing it. */
 typedef struct seamtrack_descriptor {
   uint32_t struct_size;
   uint32_t abi_version;
   uint32_t api_version;
   uint32_t kind; /* seamtrack_kind */
   const char* name;
-  const char* sdk_version;  /* SDK the plugin was built against, "major.minor.patch" */
+  const char* sdk_version; /* SDK the plugin was built against, "major.minor.patch" */
   /* --- end of the frozen prefix --- */
   const char* vendor;
   const char* plugin_version;
-  const char* compiler;     /* informative, e.g. "GCC 12.2.0" */
-  const char* stdlib_tag;   /* must equal the host's, e.g. "libstdc++/cxx11-abi" */
+  const char* compiler;   /* informative, e.g. "GCC 12.2.0" */
+  const char* stdlib_tag; /* must equal the host's, e.g. "libstdc++/cxx11-abi" */
   const char* description;
   const seamtrack_param_spec* params;
   uint32_t param_count;

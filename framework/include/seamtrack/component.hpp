@@ -4,7 +4,8 @@
 //
 //   unconfigured --configure--> inactive --activate--> active
 //   unconfigured <--cleanup---- inactive <-deactivate- active
-//   any state --shutdown--> finalized;  a failed transition or a throwing call --> error
+//   any state --shutdown--> finalized;  a throwing call --> error
+//   a transition whose callback returns an error does not happen: the state stays as it was
 //   error --recover (on_error ok)--> unconfigured, otherwise finalized
 //
 // A plugin implements the on_* callbacks; it never tracks its own state, and the framework refuses
@@ -44,8 +45,8 @@ class Component {
  public:
   virtual ~Component() = default;
 
-  // unconfigured -> inactive. Read the validated parameters, open connections, allocate. A failure
-  // leaves the instance unconfigured (after on_cleanup-like release done by the plugin itself).
+  // unconfigured -> inactive. Read the validated parameters, open connections, allocate. A returned
+  // error leaves the instance unconfigured, so the plugin releases what it took before failing.
   virtual Status on_configure(const ParamSet& params) = 0;
   // inactive -> active: start streaming, enable motion or exposure.
   virtual Status on_activate() { return {}; }
@@ -55,12 +56,12 @@ class Component {
   virtual Status on_cleanup() { return {}; }
   // any state -> finalized, just before destruction. Release everything; must not fail silently.
   virtual Status on_shutdown() { return {}; }
-  // error -> unconfigured when it returns ok (the instance can be configured again), else finalized.
+  // error -> unconfigured when it returns ok (it can be configured again), else finalized.
   virtual Status on_error() { return {}; }
 
   // Optional abilities (motion, variables, exposure control, ...) are separate small interfaces,
-  // each with a static `capability_id`. Return the interface for `id`, or nullptr. Implement it with
-  // provide_capabilities<Motion, ...>(this, id). Called in any state; must not throw.
+  // each with a static `capability_id`. Return the interface for `id`, or nullptr. Implement it
+  // with provide_capabilities<Motion, ...>(this, id). Called in any state; must not throw.
   virtual void* query_capability(std::string_view id) noexcept {
     (void)id;
     return nullptr;

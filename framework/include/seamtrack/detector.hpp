@@ -22,10 +22,10 @@ struct Scan {
 };
 
 struct Feature {
-  std::string type;              // e.g. "cone-centre", "lap-edge"
-  std::size_t profile_index = 0; // the profile it was found in (or the first of several)
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();  // mm, in the frame the detector documents
-  double confidence = 0;         // 0 (guess) .. 1 (certain)
+  std::string type;               // e.g. "cone-centre", "lap-edge"
+  std::size_t profile_index = 0;  // the profile it was found in (or the first of several)
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();      // mm, in the frame the detector documents
+  double confidence = 0;                                // 0 (guess) .. 1 (certain)
   std::map<std::string, double, std::less<>> measures;  // named values with units in their names
 };
 

@@ -19,8 +19,8 @@ enum class ErrorCode {
   unavailable,       // a device or peer that does not answer
   timeout,
   io,
-  plugin_failure,    // a plugin threw, returned null or broke its contract
-  internal,          // our own bug
+  plugin_failure,  // a plugin threw, returned null or broke its contract
+  internal,        // our own bug
 };
 
 std::string_view to_string(ErrorCode code) noexcept;

@@ -1,6 +1,6 @@
 // Optimiser plugins solve a problem the framework poses: a calibration, a layer plan. A problem is
-// a typed, data-only object (inputs and outputs) identified by a type string; concrete problem types
-// live in their own SDK headers and are only ever added, never changed (a change is a new type).
+// a typed, data-only object (inputs and outputs) identified by a type string. Concrete problem
+// types live in their own SDK headers and are only added, never changed: a change is a new type.
 #pragma once
 
 #include <string>

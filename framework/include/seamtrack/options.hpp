@@ -24,7 +24,9 @@ class OptionChecker {
 
   // Records "field = value: rule" when `ok` is false.
   void require(bool ok, std::string_view field, double value, std::string_view rule);
-  void positive(std::string_view field, double value) { require(value > 0, field, value, "must be > 0"); }
+  void positive(std::string_view field, double value) {
+    require(value > 0, field, value, "must be > 0");
+  }
   void non_negative(std::string_view field, double value) {
     require(value >= 0, field, value, "must be >= 0");
   }

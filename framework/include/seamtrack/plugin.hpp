@@ -1,6 +1,6 @@
 // Exporting a plugin: one line at namespace scope in one source file of the library,
 //
-//   SEAMTRACK_PLUGIN(MyRobot, "acme-robot", "1.2.0", "Acme Robotics", "Acme pose streamer", kParams)
+//   SEAMTRACK_PLUGIN(MyRobot, "acme-robot", "1.2.0", "Acme", "Acme pose streamer", kParams)
 //
 // where MyRobot derives from exactly one of Sensor, RobotLink, Detector or Optimiser, is default
 // constructible, and kParams is a static array of ParamSpec (or {} for none). The macro defines the
@@ -78,12 +78,10 @@ constexpr seamtrack_descriptor make_descriptor(const char* name, const char* ver
 
 }  // namespace seamtrack::detail
 
-#define SEAMTRACK_PLUGIN(Class, name, version, vendor, description, params)                  \
-  extern "C" SEAMTRACK_PLUGIN_EXPORT const seamtrack_descriptor* seamtrack_plugin_descriptor( \
-      std::uint32_t /*host_abi*/, std::uint32_t /*host_api*/) {                              \
-    static const seamtrack_descriptor descriptor =                                           \
-        ::seamtrack::detail::make_descriptor<Class>(name, version, vendor, description,      \
-                                                    std::span<const ::seamtrack::ParamSpec>( \
-                                                        params));                            \
-    return &descriptor;                                                                      \
+#define SEAMTRACK_PLUGIN(Class, name, version, vendor, description, params)                     \
+  extern "C" SEAMTRACK_PLUGIN_EXPORT const seamtrack_descriptor* seamtrack_plugin_descriptor(   \
+      std::uint32_t /*host_abi*/, std::uint32_t /*host_api*/) {                                 \
+    static const seamtrack_descriptor descriptor = ::seamtrack::detail::make_descriptor<Class>( \
+        name, version, vendor, description, std::span<const ::seamtrack::ParamSpec>(params));   \
+    return &descriptor;                                                                         \
   }

@@ -28,7 +28,8 @@ void try_create_each(ManifestCheck& check) {
     if (!entry->library) continue;  // not resolved: already reported
     auto instance = instantiate_any(entry->library, entry->id);
     if (!instance)
-      check.diagnostics.push_back({entry->slot + ".plugin", entry->plugin_mark, instance.error().message});
+      check.diagnostics.push_back(
+          {entry->slot + ".plugin", entry->plugin_mark, instance.error().message});
   }
 }
 
@@ -36,7 +37,8 @@ Result<std::unique_ptr<Cell>> Cell::configure(const Manifest& manifest) {
   std::unique_ptr<Cell> cell(new Cell());
   cell->name_ = manifest.cell;
   if (!manifest.robot)
-    return make_error(ErrorCode::invalid_argument, "the manifest has no robot", manifest.file.string());
+    return make_error(ErrorCode::invalid_argument, "the manifest has no robot",
+                      manifest.file.string());
   auto robot = make<RobotLinkInstance>(*manifest.robot);
   if (!robot) return std::move(robot).error();
   cell->robot_ = std::move(robot).value();
@@ -93,6 +95,8 @@ void Cell::shutdown() {
     if (Status s = (*it)->shutdown(); !s) host_logger().warn("{}", s.error().what());
 }
 
-Cell::~Cell() { shutdown(); }
+Cell::~Cell() {
+  shutdown();
+}
 
 }  // namespace seamtrack::host

@@ -91,10 +91,14 @@ std::string_view active_only_name(const Instance& instance) {
   if (const auto* robot = dynamic_cast<const RobotLinkInstance*>(&instance))
     return robot->has_motion() ? "stop()" : "read_pose()";
   switch (instance.kind()) {
-    case Kind::sensor: return "next_profile()";
-    case Kind::detector: return "detect()";
-    case Kind::optimiser: return "optimise()";
-    case Kind::robot_link: break;
+    case Kind::sensor:
+      return "next_profile()";
+    case Kind::detector:
+      return "detect()";
+    case Kind::optimiser:
+      return "optimise()";
+    case Kind::robot_link:
+      break;
   }
   return "read_pose()";
 }
@@ -109,7 +113,8 @@ void run_lifecycle(Kit& kit, Instance& instance, const ParamSet& params) {
   if (!kit.expect_ok("lifecycle: configure", instance.configure(params))) return;
   kit.expect_refused("inactive: refuses configure()", instance.configure(params), instance,
                      State::inactive);
-  if (instance.kind() != Kind::robot_link || dynamic_cast<RobotLinkInstance&>(instance).has_motion())
+  if (instance.kind() != Kind::robot_link ||
+      dynamic_cast<RobotLinkInstance&>(instance).has_motion())
     kit.expect_refused("inactive: refuses " + call, active_only_call(instance), instance,
                        State::inactive);
   if (!kit.expect_ok("lifecycle: activate", instance.activate())) return;
@@ -117,12 +122,14 @@ void run_lifecycle(Kit& kit, Instance& instance, const ParamSet& params) {
   kit.expect_refused("active: refuses cleanup()", instance.cleanup(), instance, State::active);
   const Status main_call = kind_call(instance);
   kit.note(main_call);
-  kit.record("active: " + std::string(to_string(instance.kind())) + " call returns without throwing",
-             instance.state() == State::active,
-             main_call.ok() ? "ok" : "returned an error value: " + main_call.error().what());
+  kit.record(
+      "active: " + std::string(to_string(instance.kind())) + " call returns without throwing",
+      instance.state() == State::active,
+      main_call.ok() ? "ok" : "returned an error value: " + main_call.error().what());
   if (!kit.expect_ok("lifecycle: deactivate", instance.deactivate())) return;
   if (!kit.expect_ok("lifecycle: cleanup", instance.cleanup())) return;
-  if (!kit.expect_ok("lifecycle: configure again after cleanup", instance.configure(params))) return;
+  if (!kit.expect_ok("lifecycle: configure again after cleanup", instance.configure(params)))
+    return;
   if (!kit.expect_ok("lifecycle: activate again", instance.activate())) return;
   kit.expect_ok("lifecycle: shutdown from active", instance.shutdown());
   kit.record("lifecycle: finalized after shutdown", instance.state() == State::finalized,
@@ -167,15 +174,13 @@ ConformanceReport check_plugin(const std::filesystem::path& file, const YAML::No
   report.file = file;
   Kit kit(report);
   auto library = PluginLibrary::open(file);
-  if (!kit.record("descriptor: accepted by the host", library.ok(),
-                  library ? fmt::format("{} {} ({}), ABI {} API {}, SDK {}, {}",
-                                        (*library)->info().name, (*library)->info().version,
-                                        to_string((*library)->info().kind),
-                                        (*library)->info().abi_version,
-                                        (*library)->info().api_version,
-                                        (*library)->info().sdk_version,
-                                        (*library)->info().stdlib_tag)
-                          : library.error().message))
+  if (!kit.record(
+          "descriptor: accepted by the host", library.ok(),
+          library ? fmt::format("{} {} ({}), ABI {} API {}, SDK {}, {}", (*library)->info().name,
+                                (*library)->info().version, to_string((*library)->info().kind),
+                                (*library)->info().abi_version, (*library)->info().api_version,
+                                (*library)->info().sdk_version, (*library)->info().stdlib_tag)
+                  : library.error().message))
     return report;
   report.plugin = (*library)->info();
   const PluginInfo& info = *report.plugin;
@@ -206,11 +211,13 @@ ConformanceReport check_plugin(const std::filesystem::path& file, const YAML::No
   auto instance = instantiate_any(*library, "conformance");
   if (!instance) return report;
   Instance& i = **instance;
-  kit.record("capabilities: an unknown id answers null", i.capability<UnknownCapability>() == nullptr,
+  kit.record("capabilities: an unknown id answers null",
+             i.capability<UnknownCapability>() == nullptr,
              i.capability<Motion>() != nullptr ? "offers motion" : "no optional capabilities");
   run_lifecycle(kit, i, resolved);
-  kit.record("no exception escaped the plugin", kit.thrown().empty(),
-             kit.thrown().empty() ? "none caught" : fmt::format("{}", fmt::join(kit.thrown(), "; ")));
+  kit.record(
+      "no exception escaped the plugin", kit.thrown().empty(),
+      kit.thrown().empty() ? "none caught" : fmt::format("{}", fmt::join(kit.thrown(), "; ")));
   return report;
 }
 

@@ -42,10 +42,11 @@ class ElfFile {
 Result<ElfLinkage> read_elf_linkage(const std::filesystem::path& library) {
   std::ifstream in(library, std::ios::binary);
   if (!in) return make_error(ErrorCode::not_found, "cannot open the file", library.string());
-  const ElfFile elf(std::vector<char>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()));
+  const ElfFile elf(
+      std::vector<char>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()));
   auto bad = [&](std::string_view why) {
-    return make_error(ErrorCode::invalid_argument, fmt::format("not a readable ELF64 library: {}", why),
-                      library.string());
+    return make_error(ErrorCode::invalid_argument,
+                      fmt::format("not a readable ELF64 library: {}", why), library.string());
   };
   if (!elf.fits(0, sizeof(Elf64_Ehdr))) return bad("too short");
   const auto header = elf.read<Elf64_Ehdr>(0);
@@ -67,7 +68,8 @@ Result<ElfLinkage> read_elf_linkage(const std::filesystem::path& library) {
       for (std::uint64_t k = 0; k + sizeof(Elf64_Dyn) <= s.sh_size; k += sizeof(Elf64_Dyn)) {
         const auto entry = elf.read<Elf64_Dyn>(s.sh_offset + k);
         if (entry.d_tag == DT_NULL) break;
-        if (entry.d_tag == DT_NEEDED) out.needed.push_back(elf.string_at(strings, entry.d_un.d_val));
+        if (entry.d_tag == DT_NEEDED)
+          out.needed.push_back(elf.string_at(strings, entry.d_un.d_val));
       }
       continue;
     }
@@ -98,7 +100,8 @@ bool is_standard_library_symbol(std::string_view m) {
   // The global allocation functions (operator new/delete and their placement forms).
   for (std::string_view op : {"nw", "na", "dl", "da"})
     if (m.starts_with(op)) return true;
-  if (m.starts_with("Z")) m.remove_prefix(1);  // an entity local to a function: look at the function
+  if (m.starts_with("Z"))
+    m.remove_prefix(1);  // an entity local to a function: look at the function
   if (m.starts_with("N")) m.remove_prefix(1);
   while (!m.empty() && (m[0] == 'K' || m[0] == 'V' || m[0] == 'r' || m[0] == 'R' || m[0] == 'O'))
     m.remove_prefix(1);  // cv- and ref-qualifiers of a member function

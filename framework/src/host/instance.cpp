@@ -93,20 +93,21 @@ Status Instance::transition(std::string_view call, std::initializer_list<State> 
 }
 
 Status Instance::configure(const ParamSet& params) {
-  return transition("configure", {State::unconfigured},
-                    [&] { return component_->on_configure(params); }, State::inactive);
+  return transition(
+      "configure", {State::unconfigured}, [&] { return component_->on_configure(params); },
+      State::inactive);
 }
 Status Instance::activate() {
-  return transition("activate", {State::inactive}, [&] { return component_->on_activate(); },
-                    State::active);
+  return transition(
+      "activate", {State::inactive}, [&] { return component_->on_activate(); }, State::active);
 }
 Status Instance::deactivate() {
-  return transition("deactivate", {State::active}, [&] { return component_->on_deactivate(); },
-                    State::inactive);
+  return transition(
+      "deactivate", {State::active}, [&] { return component_->on_deactivate(); }, State::inactive);
 }
 Status Instance::cleanup() {
-  return transition("cleanup", {State::inactive}, [&] { return component_->on_cleanup(); },
-                    State::unconfigured);
+  return transition(
+      "cleanup", {State::inactive}, [&] { return component_->on_cleanup(); }, State::unconfigured);
 }
 
 Status Instance::shutdown() {
@@ -136,7 +137,7 @@ void* Instance::query(std::string_view capability_id) const {
   return component_->query_capability(capability_id);
 }
 
-// --- robot link -----------------------------------------------------------------------------------
+// --- robot link
 
 Result<TimedPose> RobotLinkInstance::read_pose() {
   const Lock held = lock();
@@ -178,7 +179,7 @@ Status RobotLinkInstance::stop() {
   return guarded("stop", [&] { return (*m)->stop(); });
 }
 
-// --- sensor, detector, optimiser ------------------------------------------------------------------
+// --- sensor, detector, optimiser
 
 Result<Profile> SensorInstance::next_profile(Duration timeout) {
   const Lock held = lock();
@@ -210,15 +211,16 @@ Result<Summary> OptimiserInstance::optimise(Problem& problem) {
   const Lock held = lock();
   if (Status s = require("optimise", {State::active}); !s) return s.error();
   if (!accepts_locked(problem.type()))
-    return make_error(ErrorCode::invalid_argument,
-                      fmt::format("optimiser `{}` (plugin `{}`) does not solve problems of type `{}`",
-                                  id(), plugin().name, problem.type()),
-                      id());
+    return make_error(
+        ErrorCode::invalid_argument,
+        fmt::format("optimiser `{}` (plugin `{}`) does not solve problems of type `{}`", id(),
+                    plugin().name, problem.type()),
+        id());
   return guarded("optimise",
                  [&] { return static_cast<Optimiser&>(component()).optimise(problem); });
 }
 
-// --- creation -------------------------------------------------------------------------------------
+// --- creation
 
 template <class Derived>
 Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary> library,
@@ -273,10 +275,14 @@ Result<std::unique_ptr<Instance>> instantiate_any(std::shared_ptr<PluginLibrary>
     return std::unique_ptr<Instance>(std::move(r).value());
   };
   switch (library->info().kind) {
-    case Kind::robot_link: return upcast(instantiate<RobotLinkInstance>(library, std::move(id)));
-    case Kind::sensor: return upcast(instantiate<SensorInstance>(library, std::move(id)));
-    case Kind::detector: return upcast(instantiate<DetectorInstance>(library, std::move(id)));
-    case Kind::optimiser: return upcast(instantiate<OptimiserInstance>(library, std::move(id)));
+    case Kind::robot_link:
+      return upcast(instantiate<RobotLinkInstance>(library, std::move(id)));
+    case Kind::sensor:
+      return upcast(instantiate<SensorInstance>(library, std::move(id)));
+    case Kind::detector:
+      return upcast(instantiate<DetectorInstance>(library, std::move(id)));
+    case Kind::optimiser:
+      return upcast(instantiate<OptimiserInstance>(library, std::move(id)));
   }
   return make_error(ErrorCode::internal, "unknown kind", id);
 }

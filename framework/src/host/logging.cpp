@@ -8,11 +8,16 @@ namespace {
 
 spdlog::level::level_enum to_spdlog(int level) {
   switch (level) {
-    case 0: return spdlog::level::trace;
-    case 1: return spdlog::level::debug;
-    case 2: return spdlog::level::info;
-    case 3: return spdlog::level::warn;
-    default: return spdlog::level::err;
+    case 0:
+      return spdlog::level::trace;
+    case 1:
+      return spdlog::level::debug;
+    case 2:
+      return spdlog::level::info;
+    case 3:
+      return spdlog::level::warn;
+    default:
+      return spdlog::level::err;
   }
 }
 
@@ -45,6 +50,8 @@ seamtrack_log_sink plugin_log_sink(const std::string* instance_id) {
   return seamtrack_log_sink{const_cast<std::string*>(instance_id), &write_plugin_line};
 }
 
-Logger host_logger() { return Logger(seamtrack_log_sink{nullptr, &write_host_line}); }
+Logger host_logger() {
+  return Logger(seamtrack_log_sink{nullptr, &write_host_line});
+}
 
 }  // namespace seamtrack::host

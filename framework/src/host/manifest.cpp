@@ -40,7 +40,9 @@ std::string node_text(const YAML::Node& node) {
   return "nothing";
 }
 
-std::string unit_suffix(const ParamInfo& p) { return p.unit.empty() ? "" : " " + p.unit; }
+std::string unit_suffix(const ParamInfo& p) {
+  return p.unit.empty() ? "" : " " + p.unit;
+}
 
 bool is_valid_id(const std::string& id) {
   if (id.empty() || id.size() > 64 || !(id[0] >= 'a' && id[0] <= 'z')) return false;
@@ -83,7 +85,8 @@ class Checker {
       return std::nullopt;
     }
     if (!node.IsScalar()) {
-      error(path, mark_of(node, fallback), fmt::format("expected a text value, got {}", node_text(node)));
+      error(path, mark_of(node, fallback),
+            fmt::format("expected a text value, got {}", node_text(node)));
       return std::nullopt;
     }
     return node.Scalar();
@@ -108,14 +111,16 @@ void parse_entry(const YAML::Node& node, const std::string& slot, Kind kind, Che
   entry.mark = mark;
   if (auto id = check.scalar(node["id"], slot + ".id", mark, true)) {
     if (!is_valid_id(*id))
-      check.error(slot + ".id", mark_of(node["id"], mark),
-                  fmt::format("id \"{}\" must match [a-z][a-z0-9_-]* (at most 64 characters)", *id));
+      check.error(
+          slot + ".id", mark_of(node["id"], mark),
+          fmt::format("id \"{}\" must match [a-z][a-z0-9_-]* (at most 64 characters)", *id));
     else if (!ids.insert(*id).second)
       check.error(slot + ".id", mark_of(node["id"], mark),
                   fmt::format("id `{}` is used twice; every component needs its own id", *id));
     entry.id = *id;
   }
-  if (auto plugin = check.scalar(node["plugin"], slot + ".plugin", mark, true)) entry.plugin = *plugin;
+  if (auto plugin = check.scalar(node["plugin"], slot + ".plugin", mark, true))
+    entry.plugin = *plugin;
   entry.plugin_mark = mark_of(node["plugin"], mark);
   entry.params = child(node, "params");
   if (entry.params.IsDefined() && !entry.params.IsNull() && !entry.params.IsMap()) {
@@ -130,7 +135,8 @@ void parse_list(const YAML::Node& node, const std::string& key, Kind kind, Check
                 std::set<std::string>& ids, std::vector<ComponentEntry>& out) {
   if (!node.IsDefined() || node.IsNull()) return;
   if (!node.IsSequence()) {
-    check.error(key, mark_of(node), fmt::format("expected a list of entries, got {}", node_text(node)));
+    check.error(key, mark_of(node),
+                fmt::format("expected a list of entries, got {}", node_text(node)));
     return;
   }
   for (std::size_t i = 0; i < node.size(); ++i)
@@ -184,19 +190,21 @@ void parse_root(const YAML::Node& root, const fs::path& file, ManifestCheck& res
 }
 
 // Converts one YAML value to the declared type, or explains why it cannot.
-std::optional<ParamValue> convert(const YAML::Node& node, const ParamInfo& p, const std::string& path,
-                                  SourceMark mark, Checker& check) {
+std::optional<ParamValue> convert(const YAML::Node& node, const ParamInfo& p,
+                                  const std::string& path, SourceMark mark, Checker& check) {
   auto expected = [&](std::string_view what) {
     check.error(path, mark, fmt::format("expected {}, got {}", what, node_text(node)));
     return std::nullopt;
   };
   auto check_range = [&](double v, std::string_view prefix) {
     if (v < p.minimum)
-      check.error(path, mark, fmt::format("{}{} is below the minimum {}{}", prefix, v, p.minimum,
-                                          unit_suffix(p)));
+      check.error(
+          path, mark,
+          fmt::format("{}{} is below the minimum {}{}", prefix, v, p.minimum, unit_suffix(p)));
     else if (v > p.maximum)
-      check.error(path, mark, fmt::format("{}{} is above the maximum {}{}", prefix, v, p.maximum,
-                                          unit_suffix(p)));
+      check.error(
+          path, mark,
+          fmt::format("{}{} is above the maximum {}{}", prefix, v, p.maximum, unit_suffix(p)));
   };
   auto number = [&](const YAML::Node& n) -> std::optional<double> {
     double v = 0;
@@ -208,16 +216,17 @@ std::optional<ParamValue> convert(const YAML::Node& node, const ParamInfo& p, co
   // A quoted scalar is text in YAML, even when it looks like a number.
   const bool quoted = node.IsScalar() && node.Tag() == "!";
   if (quoted && p.type != ParamType::string) {
-    check.error(path, mark,
-                fmt::format("expected {}, got the text \"{}\"; remove the quotes",
-                            p.type == ParamType::boolean ? "true or false" : "a number",
-                            node.Scalar()));
+    check.error(
+        path, mark,
+        fmt::format("expected {}, got the text \"{}\"; remove the quotes",
+                    p.type == ParamType::boolean ? "true or false" : "a number", node.Scalar()));
     return std::nullopt;
   }
   switch (p.type) {
     case ParamType::boolean: {
       bool v = false;
-      if (!node.IsScalar() || !YAML::convert<bool>::decode(node, v)) return expected("true or false");
+      if (!node.IsScalar() || !YAML::convert<bool>::decode(node, v))
+        return expected("true or false");
       return v;
     }
     case ParamType::integer: {
@@ -236,9 +245,9 @@ std::optional<ParamValue> convert(const YAML::Node& node, const ParamInfo& p, co
     case ParamType::string: {
       if (!node.IsScalar()) return expected("a text value");
       const std::string& v = node.Scalar();
-      if (!p.choices.empty() && std::find(p.choices.begin(), p.choices.end(), v) == p.choices.end()) {
-        std::string message =
-            fmt::format("\"{}\" is not one of {}", v, fmt::join(p.choices, ", "));
+      if (!p.choices.empty() &&
+          std::find(p.choices.begin(), p.choices.end(), v) == p.choices.end()) {
+        std::string message = fmt::format("\"{}\" is not one of {}", v, fmt::join(p.choices, ", "));
         if (auto guess = closest_match(v, p.choices))
           message += fmt::format("; did you mean `{}`?", *guess);
         check.error(path, mark, std::move(message));
@@ -259,7 +268,8 @@ std::optional<ParamValue> convert(const YAML::Node& node, const ParamInfo& p, co
         values.push_back(*v);
       }
       if (p.list_size != 0 && node.size() != p.list_size)
-        check.error(path, mark, fmt::format("expected {} numbers, got {}", p.list_size, node.size()));
+        check.error(path, mark,
+                    fmt::format("expected {} numbers, got {}", p.list_size, node.size()));
       return values;
     }
   }
@@ -268,9 +278,10 @@ std::optional<ParamValue> convert(const YAML::Node& node, const ParamInfo& p, co
 
 // Diagnostics in the order of the file, as a reader goes through it.
 void sort_by_position(std::vector<Diagnostic>& diagnostics) {
-  std::stable_sort(diagnostics.begin(), diagnostics.end(), [](const Diagnostic& a, const Diagnostic& b) {
-    return std::pair(a.mark.line, a.mark.column) < std::pair(b.mark.line, b.mark.column);
-  });
+  std::stable_sort(
+      diagnostics.begin(), diagnostics.end(), [](const Diagnostic& a, const Diagnostic& b) {
+        return std::pair(a.mark.line, a.mark.column) < std::pair(b.mark.line, b.mark.column);
+      });
 }
 
 }  // namespace
@@ -345,7 +356,8 @@ ParamSet validate_params(const YAML::Node& params, const PluginInfo& plugin,
       }
       const ParamInfo* spec = plugin.find_param(key);
       if (spec == nullptr) {
-        std::string message = fmt::format("unknown parameter `{}` of plugin `{}`", key, plugin.name);
+        std::string message =
+            fmt::format("unknown parameter `{}` of plugin `{}`", key, plugin.name);
         if (auto guess = closest_match(key, names))
           message += fmt::format("; did you mean `{}`?", *guess);
         else if (names.empty())

@@ -18,10 +18,13 @@ namespace {
 
 // What every ABI's descriptor starts with, and the size of the ABI 1 / API 1 layout (later APIs
 // only append).
-constexpr std::size_t kFrozenPrefixSize = offsetof(seamtrack_descriptor, sdk_version) + sizeof(char*);
+constexpr std::size_t kFrozenPrefixSize =
+    offsetof(seamtrack_descriptor, sdk_version) + sizeof(char*);
 constexpr std::size_t kMinDescriptorSize = offsetof(seamtrack_descriptor, destroy) + sizeof(void*);
 
-std::string text(const char* s) { return s != nullptr ? std::string(s) : std::string(); }
+std::string text(const char* s) {
+  return s != nullptr ? std::string(s) : std::string();
+}
 
 bool is_valid_param_name(std::string_view name) {
   if (name.empty() || name.size() > 64 || name[0] < 'a' || name[0] > 'z') return false;
@@ -46,9 +49,8 @@ std::vector<std::string> split_choices(const char* choices) {
 // Checks one declared parameter and copies it; an error names the parameter and what is wrong.
 Result<ParamInfo> read_param(const seamtrack_param_spec& spec, std::size_t index) {
   auto fail = [&](std::string what) -> Error {
-    return make_error(ErrorCode::incompatible,
-                      fmt::format("parameter #{} `{}` in the schema: {}", index, text(spec.name),
-                                  what));
+    return make_error(ErrorCode::incompatible, fmt::format("parameter #{} `{}` in the schema: {}",
+                                                           index, text(spec.name), what));
   };
   if (spec.name == nullptr || !is_valid_param_name(spec.name))
     return fail("the name must match [a-z][a-z0-9_]* (at most 64 characters)");
@@ -65,15 +67,18 @@ Result<ParamInfo> read_param(const seamtrack_param_spec& spec, std::size_t index
     const bool bounded = spec.default_number >= spec.minimum && spec.default_number <= spec.maximum;
     switch (spec.type) {
       case SEAMTRACK_PARAM_INTEGER:
-        if (std::isfinite(spec.default_number) && spec.default_number != std::floor(spec.default_number))
-          return fail(fmt::format("the default {} of an integer is not integral", spec.default_number));
+        if (std::isfinite(spec.default_number) &&
+            spec.default_number != std::floor(spec.default_number))
+          return fail(
+              fmt::format("the default {} of an integer is not integral", spec.default_number));
         if (std::isfinite(spec.default_number) && std::abs(spec.default_number) > 9.0e15)
-          return fail(fmt::format("the default {} does not fit an integer exactly", spec.default_number));
+          return fail(
+              fmt::format("the default {} does not fit an integer exactly", spec.default_number));
         [[fallthrough]];
       case SEAMTRACK_PARAM_NUMBER:
         if (!std::isfinite(spec.default_number) || !bounded)
-          return fail(fmt::format("the default {} is outside its range [{}, {}]", spec.default_number,
-                                  spec.minimum, spec.maximum));
+          return fail(fmt::format("the default {} is outside its range [{}, {}]",
+                                  spec.default_number, spec.minimum, spec.maximum));
         break;
       case SEAMTRACK_PARAM_STRING:
         if (spec.default_string == nullptr) return fail("a string default must not be null");
@@ -95,7 +100,8 @@ Result<ParamInfo> read_param(const seamtrack_param_spec& spec, std::size_t index
             return fail(fmt::format("default element {} = {} is outside its range [{}, {}]", i,
                                     spec.default_list[i], spec.minimum, spec.maximum));
         break;
-      default: break;  // bool: any number reads as true or false
+      default:
+        break;  // bool: any number reads as true or false
     }
   }
   ParamInfo p;
@@ -127,46 +133,48 @@ Result<PluginInfo> read_descriptor(const seamtrack_descriptor& d,
                               d.struct_size, kFrozenPrefixSize));
   const std::string sdk = text(d.sdk_version);
   if (d.abi_version != host.abi_version)
-    return refuse(ErrorCode::incompatible,
-                  fmt::format("plugin ABI {} (built against SDK {}) does not match host ABI {} "
-                              "(SDK {}): rebuild the plugin against seamtrack SDK {}",
-                              d.abi_version, sdk, host.abi_version, host.sdk_version,
-                              host.sdk_version));
+    return refuse(
+        ErrorCode::incompatible,
+        fmt::format("plugin ABI {} (built against SDK {}) does not match host ABI {} "
+                    "(SDK {}): rebuild the plugin against seamtrack SDK {}",
+                    d.abi_version, sdk, host.abi_version, host.sdk_version, host.sdk_version));
   if (d.struct_size < kMinDescriptorSize)
-    return refuse(ErrorCode::incompatible,
-                  fmt::format("descriptor is {} bytes, ABI {} needs at least {} (built against SDK "
-                              "{}): rebuild the plugin against seamtrack SDK {}",
-                              d.struct_size, host.abi_version, kMinDescriptorSize, sdk,
-                              host.sdk_version));
+    return refuse(
+        ErrorCode::incompatible,
+        fmt::format("descriptor is {} bytes, ABI {} needs at least {} (built against SDK "
+                    "{}): rebuild the plugin against seamtrack SDK {}",
+                    d.struct_size, host.abi_version, kMinDescriptorSize, sdk, host.sdk_version));
   if (d.api_version > host.api_version)
-    return refuse(ErrorCode::incompatible,
-                  fmt::format("plugin needs API {} (built against SDK {}) but this host provides "
-                              "API {} (SDK {}): upgrade seamtrack, or rebuild the plugin against "
-                              "SDK {}",
-                              d.api_version, sdk, host.api_version, host.sdk_version,
-                              host.sdk_version));
+    return refuse(
+        ErrorCode::incompatible,
+        fmt::format("plugin needs API {} (built against SDK {}) but this host provides "
+                    "API {} (SDK {}): upgrade seamtrack, or rebuild the plugin against "
+                    "SDK {}",
+                    d.api_version, sdk, host.api_version, host.sdk_version, host.sdk_version));
   if (text(d.stdlib_tag) != host.stdlib_tag)
-    return refuse(ErrorCode::incompatible,
-                  fmt::format("plugin uses the standard library `{}` ({}) but the host uses `{}` "
-                              "({}): rebuild the plugin with the host's standard library",
-                              text(d.stdlib_tag), text(d.compiler), host.stdlib_tag,
-                              host.compiler));
+    return refuse(
+        ErrorCode::incompatible,
+        fmt::format("plugin uses the standard library `{}` ({}) but the host uses `{}` "
+                    "({}): rebuild the plugin with the host's standard library",
+                    text(d.stdlib_tag), text(d.compiler), host.stdlib_tag, host.compiler));
   if (d.kind < SEAMTRACK_KIND_SENSOR || d.kind > SEAMTRACK_KIND_OPTIMISER)
     return refuse(ErrorCode::incompatible,
                   fmt::format("plugin declares unknown kind {} (this host knows sensor=1, "
                               "robot-link=2, detector=3, optimiser=4): rebuild it against SDK {}",
                               d.kind, host.sdk_version));
   if (d.name == nullptr || !is_valid_plugin_name(d.name))
-    return refuse(ErrorCode::invalid_argument,
-                  fmt::format("plugin name \"{}\" is not allowed: a name is not a path; use letters, "
-                              "digits, '-', '_' and '.' (at most 64, not starting with '.')",
-                              text(d.name)));
+    return refuse(
+        ErrorCode::invalid_argument,
+        fmt::format("plugin name \"{}\" is not allowed: a name is not a path; use letters, "
+                    "digits, '-', '_' and '.' (at most 64, not starting with '.')",
+                    text(d.name)));
   if (d.create == nullptr || d.destroy == nullptr)
     return refuse(ErrorCode::incompatible,
                   "descriptor has no create or destroy function: export the plugin with "
                   "SEAMTRACK_PLUGIN() from <seamtrack/plugin.hpp>");
   if (d.param_count > 0 && d.params == nullptr)
-    return refuse(ErrorCode::incompatible, "descriptor declares parameters but their table is null");
+    return refuse(ErrorCode::incompatible,
+                  "descriptor declares parameters but their table is null");
 
   PluginInfo info;
   info.file = file;
@@ -212,17 +220,17 @@ Result<const seamtrack_descriptor*> descriptor_of(void* handle, const std::files
   try {
     descriptor = get_descriptor(SEAMTRACK_ABI_VERSION, SEAMTRACK_API_VERSION);
   } catch (...) {
-    return make_error(ErrorCode::plugin_failure,
-                      fmt::format("`{}` threw instead of returning the descriptor",
-                                  SEAMTRACK_DESCRIPTOR_SYMBOL),
-                      file.string());
+    return make_error(
+        ErrorCode::plugin_failure,
+        fmt::format("`{}` threw instead of returning the descriptor", SEAMTRACK_DESCRIPTOR_SYMBOL),
+        file.string());
   }
   if (descriptor == nullptr)
-    return make_error(ErrorCode::incompatible,
-                      fmt::format("`{}` returned no descriptor for host ABI {} / API {}",
-                                  SEAMTRACK_DESCRIPTOR_SYMBOL, SEAMTRACK_ABI_VERSION,
-                                  SEAMTRACK_API_VERSION),
-                      file.string());
+    return make_error(
+        ErrorCode::incompatible,
+        fmt::format("`{}` returned no descriptor for host ABI {} / API {}",
+                    SEAMTRACK_DESCRIPTOR_SYMBOL, SEAMTRACK_ABI_VERSION, SEAMTRACK_API_VERSION),
+        file.string());
   return descriptor;
 }
 

@@ -120,7 +120,8 @@ Result<std::shared_ptr<PluginLibrary>> PluginRegistry::find(std::string_view nam
   std::vector<std::string> where;
   for (const auto& d : searched_) where.push_back(fmt::format("{} ({})", d.dir.string(), d.origin));
   std::string message = fmt::format("unknown plugin `{}`", name);
-  if (auto guess = closest_match(name, names)) message += fmt::format("; did you mean `{}`?", *guess);
+  if (auto guess = closest_match(name, names))
+    message += fmt::format("; did you mean `{}`?", *guess);
   message += names.empty() ? std::string("; no plugins were found")
                            : fmt::format("; found: {}", fmt::join(names, ", "));
   message += where.empty() ? std::string("; no directories were searched")

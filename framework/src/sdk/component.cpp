@@ -7,10 +7,14 @@ namespace seamtrack {
 
 std::string_view to_string(Kind kind) noexcept {
   switch (kind) {
-    case Kind::sensor: return "sensor";
-    case Kind::robot_link: return "robot-link";
-    case Kind::detector: return "detector";
-    case Kind::optimiser: return "optimiser";
+    case Kind::sensor:
+      return "sensor";
+    case Kind::robot_link:
+      return "robot-link";
+    case Kind::detector:
+      return "detector";
+    case Kind::optimiser:
+      return "optimiser";
   }
   return "unknown";
 }
@@ -23,27 +27,35 @@ std::optional<Kind> kind_from_string(std::string_view text) noexcept {
 
 std::string_view to_string(State state) noexcept {
   switch (state) {
-    case State::unconfigured: return "unconfigured";
-    case State::inactive: return "inactive";
-    case State::active: return "active";
-    case State::finalized: return "finalized";
-    case State::error: return "error";
+    case State::unconfigured:
+      return "unconfigured";
+    case State::inactive:
+      return "inactive";
+    case State::active:
+      return "active";
+    case State::finalized:
+      return "finalized";
+    case State::error:
+      return "error";
   }
   return "unknown";
 }
 
 std::string_view to_string(Termination termination) noexcept {
   switch (termination) {
-    case Termination::converged: return "converged";
-    case Termination::no_convergence: return "no convergence";
-    case Termination::failure: return "failure";
+    case Termination::converged:
+      return "converged";
+    case Termination::no_convergence:
+      return "no convergence";
+    case Termination::failure:
+      return "failure";
   }
   return "unknown";
 }
 
 std::string Summary::brief_report() const {
-  return fmt::format("{} after {} iterations, cost {:.3g} -> {:.3g} in {:.2f} s", to_string(termination),
-                     iterations, initial_cost, final_cost, seconds);
+  return fmt::format("{} after {} iterations, cost {:.3g} -> {:.3g} in {:.2f} s",
+                     to_string(termination), iterations, initial_cost, final_cost, seconds);
 }
 
 std::string Summary::full_report() const {

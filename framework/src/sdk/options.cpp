@@ -12,8 +12,7 @@ void OptionChecker::at_least(std::string_view field, double value, double minimu
   require(value >= minimum, field, value, fmt::format("must be >= {}", minimum));
 }
 
-void OptionChecker::in_range(std::string_view field, double value, double minimum,
-                             double maximum) {
+void OptionChecker::in_range(std::string_view field, double value, double minimum, double maximum) {
   require(value >= minimum && value <= maximum, field, value,
           fmt::format("must be in [{}, {}]", minimum, maximum));
 }

@@ -6,11 +6,16 @@ namespace seamtrack {
 
 std::string_view to_string(ParamType type) noexcept {
   switch (type) {
-    case ParamType::boolean: return "bool";
-    case ParamType::integer: return "integer";
-    case ParamType::number: return "number";
-    case ParamType::string: return "string";
-    case ParamType::number_list: return "number list";
+    case ParamType::boolean:
+      return "bool";
+    case ParamType::integer:
+      return "integer";
+    case ParamType::number:
+      return "number";
+    case ParamType::string:
+      return "string";
+    case ParamType::number_list:
+      return "number list";
   }
   return "unknown";
 }
@@ -28,7 +33,9 @@ std::string to_string(const ParamValue& value) {
   return std::visit(Writer{}, value);
 }
 
-bool ParamSet::contains(std::string_view name) const { return values_.find(name) != values_.end(); }
+bool ParamSet::contains(std::string_view name) const {
+  return values_.find(name) != values_.end();
+}
 
 template <class T>
 Result<T> ParamSet::get(std::string_view name, std::string_view type_name) const {
@@ -37,11 +44,13 @@ Result<T> ParamSet::get(std::string_view name, std::string_view type_name) const
     return make_error(ErrorCode::not_found,
                       fmt::format("parameter `{}` is not declared in the plugin's schema", name));
   if (const T* v = std::get_if<T>(&it->second)) return *v;
-  return make_error(ErrorCode::invalid_argument,
-                    fmt::format("parameter `{}` is {}, not {}", name, to_string(it->second), type_name));
+  return make_error(ErrorCode::invalid_argument, fmt::format("parameter `{}` is {}, not {}", name,
+                                                             to_string(it->second), type_name));
 }
 
-Result<bool> ParamSet::get_bool(std::string_view name) const { return get<bool>(name, "a bool"); }
+Result<bool> ParamSet::get_bool(std::string_view name) const {
+  return get<bool>(name, "a bool");
+}
 Result<std::int64_t> ParamSet::get_integer(std::string_view name) const {
   return get<std::int64_t>(name, "an integer");
 }
@@ -60,9 +69,12 @@ Result<std::vector<double>> ParamSet::get_number_list(std::string_view name) con
 
 ParamValue default_value(const ParamSpec& spec) {
   switch (static_cast<ParamType>(spec.type)) {
-    case ParamType::boolean: return spec.default_number != 0.0;
-    case ParamType::integer: return static_cast<std::int64_t>(spec.default_number);
-    case ParamType::number: return spec.default_number;
+    case ParamType::boolean:
+      return spec.default_number != 0.0;
+    case ParamType::integer:
+      return static_cast<std::int64_t>(spec.default_number);
+    case ParamType::number:
+      return spec.default_number;
     case ParamType::string:
       return std::string(spec.default_string != nullptr ? spec.default_string : "");
     case ParamType::number_list:

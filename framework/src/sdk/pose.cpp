@@ -9,7 +9,9 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 // Maps -180 to 180 so that angles come out in (-180, 180].
-double normalised_deg(double a) { return a <= -180.0 ? a + 360.0 : a; }
+double normalised_deg(double a) {
+  return a <= -180.0 ? a + 360.0 : a;
+}
 
 }  // namespace
 

@@ -1,6 +1,6 @@
-// The conformance kit for plugin authors (`seamtrack plugins --check LIB.so`): loads one library and
-// checks its descriptor, its schema, the lifecycle in order, and that calls in the wrong state are
-// refused without reaching the plugin, all without an exception escaping the plugin.
+// The conformance kit for plugin authors (`seamtrack plugins --check LIB.so`): loads one library
+// and checks its descriptor, its schema, the lifecycle in order, and that calls in the wrong state
+// are refused without reaching the plugin, all without an exception escaping the plugin.
 #pragma once
 
 #include <filesystem>
@@ -15,7 +15,7 @@
 namespace seamtrack::host {
 
 struct ConformanceCheck {
-  std::string name;    // e.g. "lifecycle: configure"
+  std::string name;  // e.g. "lifecycle: configure"
   bool passed = false;
   std::string detail;  // what was seen, or why it failed
 };

@@ -55,7 +55,8 @@ class Instance {
   class Key {
     Key() = default;
     template <class Derived>
-    friend Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary>, std::string);
+    friend Result<std::unique_ptr<Derived>> instantiate(std::shared_ptr<PluginLibrary>,
+                                                        std::string);
   };
   // `id` is heap-held because the plugin's log sink points to it.
   Instance(Key, std::shared_ptr<PluginLibrary> library, std::unique_ptr<const std::string> id,

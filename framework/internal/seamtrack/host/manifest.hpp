@@ -55,7 +55,7 @@ struct ComponentEntry {
   std::string plugin;
   SourceMark mark;         // of the entry
   SourceMark plugin_mark;  // of its `plugin` value
-  YAML::Node params;  // the raw `params` map (may be undefined)
+  YAML::Node params;       // the raw `params` map (may be undefined)
   // Filled once the plugin is found and the params pass its schema:
   std::shared_ptr<PluginLibrary> library;
   ParamSet resolved;

@@ -24,9 +24,10 @@ struct Refusal {
   Error error;
 };
 
-// The standard search order: the manifest's plugin_paths (or --path; `first_origin` says which), then each directory of
-// SEAMTRACK_PLUGIN_PATH (':'-separated), then the build tree when running uninstalled, then the
-// install directory (<libdir>/seamtrack/plugins next to the framework library). Duplicates dropped.
+// The standard search order: the manifest's plugin_paths (or --path; `first_origin` says which),
+// each directory of SEAMTRACK_PLUGIN_PATH (':'-separated), the build tree when running
+// uninstalled, the install directory (seamtrack/plugins next to the framework library). A
+// directory reached twice (another spelling, a symlink) is kept once, at its first place.
 std::vector<SearchDir> standard_search_dirs(const std::vector<std::filesystem::path>& first_dirs,
                                             std::string_view first_origin = "manifest");
 
