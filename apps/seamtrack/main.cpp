@@ -14,6 +14,16 @@ std::string version_text() {
                      v.api_version, v.stdlib_tag, v.compiler);
 }
 
+// The --json target when the command line could not be parsed: "--json FILE" or "--json=FILE".
+std::string json_target(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    if (arg == "--json" && i + 1 < argc) return argv[i + 1];
+    if (arg.starts_with("--json=")) return std::string(arg.substr(7));
+  }
+  return {};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -53,6 +63,9 @@ tree, then the install directory.)");
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);
+    // A script that asked for JSON gets JSON even when the command line itself is wrong.
+    Output(json_target(argc, argv))
+        .finish({{"error", e.what()}, {"hint", "run seamtrack --help"}}, kInvalidInput);
     return kInvalidInput;
   }
   seamtrack::host::configure_logging(global.verbose ? seamtrack::LogLevel::debug

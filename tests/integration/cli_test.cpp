@@ -67,6 +67,11 @@ TEST(Cli, BadUsageExitsTwo) {
   EXPECT_EQ(seamtrack("").code, 2);
   EXPECT_EQ(seamtrack("frobnicate").code, 2);
   EXPECT_EQ(seamtrack("check").code, 2);  // MANIFEST missing
+  const CliRun r = seamtrack("check cell.yaml --json - --frobnicate");
+  EXPECT_EQ(r.code, 2);
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["exit_code"], 2);
+  EXPECT_TRUE(has(j["error"].get<std::string>(), "frobnicate")) << j.dump();
 }
 
 TEST(Cli, CheckReportsAllThreeMistakesWithLinesAndExitsTwo) {
