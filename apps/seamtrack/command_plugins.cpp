@@ -91,7 +91,7 @@ int check_library(const Output& out, const std::string& library, const std::stri
   YAML::Node params;
   if (!params_file.empty()) {
     try {
-      params = YAML::LoadFile(params_file);
+      params.reset(YAML::LoadFile(params_file));
     } catch (const YAML::Exception& e) {
       out.fail(make_error(ErrorCode::invalid_argument, e.what(), params_file),
                "--params takes a YAML map of parameter names to values");

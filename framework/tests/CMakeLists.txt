@@ -8,5 +8,7 @@ add_executable(framework_tests
   text_test.cpp)
 target_link_libraries(framework_tests PRIVATE seamtrack_host GTest::gtest_main)
 target_compile_definitions(framework_tests PRIVATE
-  SEAMTRACK_FRAMEWORK_LIBRARY="$<TARGET_FILE:seamtrack_framework>")
+  SEAMTRACK_FRAMEWORK_LIBRARY="$<TARGET_FILE:seamtrack_framework>"
+  SEAMTRACK_SIMULATED_ROBOT_PLUGIN="$<TARGET_FILE:simulated-robot>")
+add_dependencies(framework_tests simulated-robot)
 gtest_discover_tests(framework_tests DISCOVERY_TIMEOUT 60)

@@ -1,6 +1,10 @@
 #include "seamtrack/host/elf_reader.hpp"
 
+#include <fstream>
+
 #include <gtest/gtest.h>
+
+#include "seamtrack/version.hpp"
 
 namespace seamtrack::host {
 namespace {
@@ -34,7 +38,23 @@ TEST(ElfLinkage, ReadsExportsAndNeededLibrariesOfALibrary) {
             exported.end());
   EXPECT_NE(std::find(elf->needed.begin(), elf->needed.end(), "libc.so.6"), elf->needed.end());
   EXPECT_EQ(read_elf_linkage("/nonexistent.so").error().code, ErrorCode::not_found);
-  EXPECT_EQ(read_elf_linkage("/etc/hostname").error().code, ErrorCode::invalid_argument);
+  const auto text = std::filesystem::temp_directory_path() / "seamtrack-not-elf.so";
+  std::ofstream(text) << "not an ELF file\n";
+  EXPECT_EQ(read_elf_linkage(text).error().code, ErrorCode::invalid_argument);
+  std::filesystem::remove(text);
+}
+
+TEST(ElfLinkage, ReadsThePluginVersionNoteWithoutLoadingIt) {
+  auto elf = read_elf_linkage(SEAMTRACK_SIMULATED_ROBOT_PLUGIN);
+  ASSERT_TRUE(elf.ok()) << elf.error().what();
+  ASSERT_TRUE(elf->note.has_value());
+  EXPECT_EQ(elf->note->abi_version, SEAMTRACK_ABI_VERSION);
+  EXPECT_EQ(elf->note->api_version, SEAMTRACK_API_VERSION);
+  EXPECT_EQ(elf->note->sdk_version, SEAMTRACK_SDK_VERSION);
+  EXPECT_EQ(elf->note->plugin_name, "simulated-robot");
+  EXPECT_NE(std::find(elf->needed.begin(), elf->needed.end(), "libseamtrack.so.1"),
+            elf->needed.end());
+  EXPECT_FALSE(read_elf_linkage(SEAMTRACK_FRAMEWORK_LIBRARY)->note.has_value());
 }
 
 }  // namespace

@@ -181,7 +181,7 @@ TEST(Cli, PluginsListsFoundAndRefusedAndGoesOn) {
   for (const auto& p : j["plugins"]) names.push_back(p["name"]);
   EXPECT_NE(std::find(names.begin(), names.end(), "simulated-robot"), names.end());
   EXPECT_NE(std::find(names.begin(), names.end(), "fixture-robot"), names.end());
-  EXPECT_EQ(j["refused"].size(), 12u);
+  EXPECT_EQ(j["refused"].size(), 13u);
   EXPECT_TRUE(has(r.err, "refused: " + (kFixtureDir / "broken-wrong-abi.so").string() +
                              ": plugin ABI 2 (built against SDK 9.0.0) does not match host ABI 1"));
   EXPECT_EQ(j["searched"][0]["origin"], "--path");

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <sstream>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -179,6 +180,7 @@ TEST(Instances, SensorAndOptimiserCallsGoThroughTheGuards) {
   ParamSet sp;
   sp.set("columns", std::int64_t{8});
   sp.set("row_px", 300.0);
+  sp.set("exposure_ms", 0.0);
   ASSERT_TRUE((*s)->configure(sp).ok());
   EXPECT_EQ((*s)->next_profile(std::chrono::milliseconds(1)).error().code,
             ErrorCode::invalid_state);
@@ -212,6 +214,41 @@ TEST(Instances, SensorAndOptimiserCallsGoThroughTheGuards) {
   EXPECT_EQ(refused.error().message,
             "optimiser `o1` (plugin `fixture-optimiser`) does not solve problems of type "
             "`something.else.v1`");
+}
+
+TEST(Instances, CallsIntoOneInstanceNeverOverlap) {
+  auto s = instantiate<SensorInstance>(open("fixture-sensor"), "s1");
+  ASSERT_TRUE(s.ok());
+  ParamSet p;
+  p.set("columns", std::int64_t{4});
+  p.set("row_px", 10.0);
+  p.set("exposure_ms", 0.2);
+  ASSERT_TRUE((*s)->configure(p).ok());
+  ASSERT_TRUE((*s)->activate().ok());
+  // One thread toggles the lifecycle while this one acquires: the plugin must never see both.
+  std::thread toggler([&] {
+    for (int i = 0; i < 150; ++i) {
+      (void)(*s)->deactivate();
+      (void)(*s)->activate();
+    }
+  });
+  int profiles = 0;
+  std::vector<std::string> unexpected;  // asserted after the join: the thread must not outlive us
+  for (int i = 0; i < 300; ++i) {
+    auto profile = (*s)->next_profile(std::chrono::milliseconds(1));
+    if (profile)
+      ++profiles;
+    else if (profile.error().code != ErrorCode::invalid_state)  // deactivated just then: fine
+      unexpected.push_back(profile.error().what());
+  }
+  toggler.join();
+  EXPECT_TRUE(unexpected.empty()) << unexpected.size() << " bad answers, e.g. " << unexpected[0];
+  if ((*s)->state() != State::active) {
+    ASSERT_TRUE((*s)->activate().ok());
+  }
+  auto last = (*s)->next_profile(std::chrono::milliseconds(1));
+  EXPECT_TRUE(last.ok()) << last.error().what();
+  EXPECT_GT(profiles, 0);
 }
 
 TEST(Logging, EveryPluginLineCarriesItsManifestId) {

@@ -37,9 +37,15 @@ TEST_F(FixtureRegistry, TheHostGoesOnAndLoadsEveryGoodPlugin) {
   for (const char* name :
        {"fixture-robot", "fixture-sensor", "fixture-detector", "fixture-optimiser"})
     EXPECT_TRUE(registry.find(name).ok()) << name;
-  // Eight broken descriptors, the other-ABI link, the duplicate, the path name and the text file
-  // are refused; the three whose create fails load (they are refused when instantiated).
-  EXPECT_EQ(registry.refusals().size(), 12u);
+  // Nine broken descriptors or notes, the other-ABI link, the duplicate, the path name and the text
+  // file are refused; the three whose create fails load (they are refused when instantiated).
+  EXPECT_EQ(registry.refusals().size(), 13u);
+}
+
+TEST_F(FixtureRegistry, WrongAbiInTheDescriptorAloneIsRefusedToo) {
+  EXPECT_EQ(refusal("broken-wrong-abi-no-note").error.message,
+            "plugin ABI 2 (built against SDK 9.0.0) does not match host ABI 1 (SDK 0.1.0): rebuild "
+            "the plugin against seamtrack SDK 0.1.0");
 }
 
 TEST_F(FixtureRegistry, WrongAbiNamesFileBothVersionsAndTheFix) {
@@ -58,8 +64,9 @@ TEST_F(FixtureRegistry, NewerApiIsRefusedWithBothApiVersions) {
   EXPECT_EQ(r.name, "broken-newer-api");
 }
 
-TEST_F(FixtureRegistry, NewerApiCallingWhatThisHostLacksStillNamesTheVersions) {
-  // RTLD_NOW fails on the missing function; the lazily loaded descriptor explains why.
+TEST_F(FixtureRegistry, NewerApiIsRefusedFromItsNoteWithoutRunningAnyOfItsCode) {
+  // The library calls a function this host lacks and aborts the process if it is ever loaded:
+  // that this test runs at all shows the version note was read from the file instead.
   const Refusal& r = refusal("broken-needs-newer-host");
   EXPECT_EQ(
       r.error.message,
@@ -79,7 +86,7 @@ TEST_F(FixtureRegistry, MissingDescriptorSaysWhatToExport) {
   const Refusal& r = refusal("broken-no-descriptor");
   EXPECT_EQ(r.error.code, ErrorCode::not_found);
   EXPECT_TRUE(contains(r.error.message, "does not export `seamtrack_plugin_descriptor`"));
-  EXPECT_TRUE(r.name.empty());
+  EXPECT_EQ(r.name, "broken-no-descriptor");  // from its version note
 }
 
 TEST_F(FixtureRegistry, UnknownKindListsTheKnownOnes) {
@@ -160,7 +167,7 @@ TEST(PluginRegistry, ADirectoryReachedTwiceIsSearchedOnceAndNothingIsItsOwnDupli
   PluginRegistry registry;
   registry.scan({{kFixtureDir, "a"}, {kFixtureDir / ".", "b"}});  // scanned twice on purpose
   EXPECT_EQ(registry.plugins().size(), 7u);
-  EXPECT_EQ(registry.refusals().size(), 12u);
+  EXPECT_EQ(registry.refusals().size(), 13u);
   for (const auto& r : registry.refusals())
     EXPECT_EQ(r.error.message.find("duplicate plugin name `fixture-robot`: already provided by " +
                                    fixture("fixture-robot").string() + ";"),

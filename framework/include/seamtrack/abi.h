@@ -1,8 +1,10 @@
 /* seamtrack plugin ABI: the one door of every plugin library.
  *
  * A plugin library exports exactly one symbol, `seamtrack_plugin_descriptor`, an `extern "C"`
- * function returning a pointer to a static, immutable descriptor. The host calls it right after
- * dlopen(RTLD_NOW | RTLD_LOCAL) and checks, before any other plugin code runs:
+ * function returning a pointer to a static, immutable descriptor. Before dlopen, the host reads the
+ * versions from the library's ELF note (below) and the libseamtrack soname it needs; after
+ * dlopen(RTLD_NOW | RTLD_LOCAL) it calls the descriptor function and checks, before any other
+ * plugin code runs:
  *   - struct_size covers the frozen prefix, then abi_version == SEAMTRACK_ABI_VERSION (breaking
  *     changes bump this), then struct_size covers this ABI's whole descriptor,
  *   - api_version <= the host's SEAMTRACK_API_VERSION (additions bump this; a plugin built
@@ -101,6 +103,24 @@ typedef struct seamtrack_descriptor {
   /* Frees an instance returned by create. Never throws. */
   void (*destroy)(void* instance);
 } seamtrack_descriptor;
+
+/* The versions again, as an ELF note (section .note.seamtrack) that SEAMTRACK_PLUGIN() emits: the
+ * host reads it from the file before dlopen, so a plugin of another ABI or a newer API is refused
+ * without any of its code running (not even static constructors, nor a function this host lacks).
+ * A note is not a symbol: the descriptor function stays the library's only export. */
+#define SEAMTRACK_NOTE_NAME "seamtrack"
+#define SEAMTRACK_NOTE_TYPE 0x53540001u
+
+typedef struct seamtrack_version_note {
+  uint32_t name_size;       /* sizeof SEAMTRACK_NOTE_NAME, 10 */
+  uint32_t descriptor_size; /* sizeof of the fields from abi_version on */
+  uint32_t type;            /* SEAMTRACK_NOTE_TYPE */
+  char name[12];            /* SEAMTRACK_NOTE_NAME, NUL-padded to a multiple of 4 */
+  uint32_t abi_version;
+  uint32_t api_version;
+  char sdk_version[24]; /* NUL-terminated */
+  char plugin_name[64]; /* NUL-terminated */
+} seamtrack_version_note;
 
 typedef const seamtrack_descriptor* (*seamtrack_descriptor_fn)(uint32_t host_abi,
                                                                uint32_t host_api);

@@ -3,10 +3,11 @@
 //   SEAMTRACK_PLUGIN(MyRobot, "acme-robot", "1.2.0", "Acme", "Acme pose streamer", kParams)
 //
 // where MyRobot derives from exactly one of Sensor, RobotLink, Detector or Optimiser, is default
-// constructible, and kParams is a static array of ParamSpec (or {} for none). The macro defines the
-// library's single exported symbol, `seamtrack_plugin_descriptor`, and create/destroy functions
-// that never let an exception escape. Build the library with hidden visibility (the CMake helper
-// seamtrack_add_plugin does) so that nothing else is exported.
+// constructible, kParams is a static array of ParamSpec (or {} for none), and the name is a string
+// literal. The macro defines the library's single exported symbol, `seamtrack_plugin_descriptor`,
+// create/destroy functions that never let an exception escape, and the version note of abi.h. Build
+// the library with hidden visibility (the CMake helper seamtrack_add_plugin does) so that nothing
+// else is exported.
 #pragma once
 
 #include <cstddef>
@@ -78,10 +79,27 @@ constexpr seamtrack_descriptor make_descriptor(const char* name, const char* ver
 
 }  // namespace seamtrack::detail
 
+// The version note of abi.h, in its own section; `plugin_name` must be a string literal.
+#define SEAMTRACK_VERSION_NOTE(plugin_name, abi, api, sdk)                               \
+  extern "C" {                                                                           \
+  __attribute__((                                                                        \
+      section(".note.seamtrack"), used,                                                  \
+      aligned(4))) static const seamtrack_version_note seamtrack_plugin_version_note = { \
+      sizeof(SEAMTRACK_NOTE_NAME),                                                       \
+      sizeof(seamtrack_version_note) - offsetof(seamtrack_version_note, abi_version),    \
+      SEAMTRACK_NOTE_TYPE,                                                               \
+      SEAMTRACK_NOTE_NAME,                                                               \
+      (abi),                                                                             \
+      (api),                                                                             \
+      sdk,                                                                               \
+      plugin_name};                                                                      \
+  }
+
 #define SEAMTRACK_PLUGIN(Class, name, version, vendor, description, params)                     \
   extern "C" SEAMTRACK_PLUGIN_EXPORT const seamtrack_descriptor* seamtrack_plugin_descriptor(   \
       std::uint32_t /*host_abi*/, std::uint32_t /*host_api*/) {                                 \
     static const seamtrack_descriptor descriptor = ::seamtrack::detail::make_descriptor<Class>( \
         name, version, vendor, description, std::span<const ::seamtrack::ParamSpec>(params));   \
     return &descriptor;                                                                         \
-  }
+  }                                                                                             \
+  SEAMTRACK_VERSION_NOTE(name, SEAMTRACK_ABI_VERSION, SEAMTRACK_API_VERSION, SEAMTRACK_SDK_VERSION)

@@ -199,17 +199,22 @@ ConformanceReport check_plugin(const std::filesystem::path& file, const YAML::No
   {
     auto first = instantiate_any(*library, "conformance-1");
     if (!kit.record("create/destroy: one instance", first.ok(),
-                    first ? "created and destroyed unconfigured" : first.error().message))
+                    first ? "created" : first.error().message))
       return report;
     auto second = instantiate_any(*library, "conformance-2");
     if (!kit.record("create/destroy: a second instance beside the first", second.ok(),
                     second ? "independent instances" : second.error().message))
       return report;
-    second->reset();  // destroyed in the reverse order of creation
+    // Shut down unconfigured, then destroyed in the reverse order of creation.
+    kit.expect_ok("lifecycle: shutdown while unconfigured", (*second)->shutdown());
+    kit.expect_ok("lifecycle: shutdown of the first while unconfigured", (*first)->shutdown());
+    second->reset();
     first->reset();
   }
   auto instance = instantiate_any(*library, "conformance");
-  if (!instance) return report;
+  if (!kit.record("create/destroy: a third instance for the lifecycle", instance.ok(),
+                  instance ? "created" : instance.error().message))
+    return report;
   Instance& i = **instance;
   kit.record("capabilities: an unknown id answers null",
              i.capability<UnknownCapability>() == nullptr,

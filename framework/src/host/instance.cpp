@@ -148,7 +148,7 @@ Result<TimedPose> RobotLinkInstance::read_pose() {
 Result<Motion*> RobotLinkInstance::motion(std::string_view call) const {
   // Motion is only possible when the link is active.
   if (Status s = require(call, {State::active}); !s) return s.error();
-  Motion* m = capability<Motion>();
+  auto* m = static_cast<Motion*>(query(Motion::capability_id));
   if (m == nullptr)
     return make_error(ErrorCode::not_found,
                       fmt::format("robot link `{}` (plugin `{}`) has no motion capability ({}); "
@@ -196,21 +196,23 @@ Result<Detection> DetectorInstance::detect(const Scan& scan) {
 
 bool OptimiserInstance::accepts(std::string_view problem_type) {
   const Lock held = lock();
-  return accepts_locked(problem_type);
+  auto r = accepts_locked(problem_type);
+  return r && *r;
 }
 
-bool OptimiserInstance::accepts_locked(std::string_view problem_type) {
+Result<bool> OptimiserInstance::accepts_locked(std::string_view problem_type) {
   if (state() == State::finalized) return false;
-  auto r = guarded("accepts", [&]() -> Result<bool> {
+  return guarded("accepts", [&]() -> Result<bool> {
     return static_cast<Optimiser&>(component()).accepts(problem_type);
   });
-  return r && *r;
 }
 
 Result<Summary> OptimiserInstance::optimise(Problem& problem) {
   const Lock held = lock();
   if (Status s = require("optimise", {State::active}); !s) return s.error();
-  if (!accepts_locked(problem.type()))
+  auto accepted = accepts_locked(problem.type());
+  if (!accepted) return std::move(accepted).error();  // it threw: that, not "does not solve"
+  if (!*accepted)
     return make_error(
         ErrorCode::invalid_argument,
         fmt::format("optimiser `{}` (plugin `{}`) does not solve problems of type `{}`", id(),

@@ -122,7 +122,7 @@ void parse_entry(const YAML::Node& node, const std::string& slot, Kind kind, Che
   if (auto plugin = check.scalar(node["plugin"], slot + ".plugin", mark, true))
     entry.plugin = *plugin;
   entry.plugin_mark = mark_of(node["plugin"], mark);
-  entry.params = child(node, "params");
+  entry.params.reset(child(node, "params"));
   if (entry.params.IsDefined() && !entry.params.IsNull() && !entry.params.IsMap()) {
     check.error(slot + ".params", mark_of(entry.params, mark),
                 fmt::format("expected a map of parameters, got {}", node_text(entry.params)));
@@ -276,15 +276,14 @@ std::optional<ParamValue> convert(const YAML::Node& node, const ParamInfo& p,
   return std::nullopt;
 }
 
-// Diagnostics in the order of the file, as a reader goes through it.
+}  // namespace
+
 void sort_by_position(std::vector<Diagnostic>& diagnostics) {
   std::stable_sort(
       diagnostics.begin(), diagnostics.end(), [](const Diagnostic& a, const Diagnostic& b) {
         return std::pair(a.mark.line, a.mark.column) < std::pair(b.mark.line, b.mark.column);
       });
 }
-
-}  // namespace
 
 std::string format_diagnostic(const Diagnostic& d, const fs::path& file) {
   std::string where = file.string();

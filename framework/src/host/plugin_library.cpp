@@ -118,6 +118,27 @@ Result<ParamInfo> read_param(const seamtrack_param_spec& spec, std::size_t index
   return p;
 }
 
+// The ABI and API rules, shared by the version note (read before dlopen) and the descriptor.
+std::optional<Error> check_versions(std::uint32_t abi, std::uint32_t api, const std::string& sdk,
+                                    const std::filesystem::path& file) {
+  const HostVersion host = host_version();
+  if (abi != host.abi_version)
+    return make_error(ErrorCode::incompatible,
+                      fmt::format("plugin ABI {} (built against SDK {}) does not match host ABI {} "
+                                  "(SDK {}): rebuild the plugin against seamtrack SDK {}",
+                                  abi, sdk, host.abi_version, host.sdk_version, host.sdk_version),
+                      file.string());
+  if (api > host.api_version)
+    return make_error(
+        ErrorCode::incompatible,
+        fmt::format("plugin needs API {} (built against SDK {}) but this host provides "
+                    "API {} (SDK {}): upgrade seamtrack, or rebuild the plugin against "
+                    "SDK {}",
+                    api, sdk, host.api_version, host.sdk_version, host.sdk_version),
+        file.string());
+  return std::nullopt;
+}
+
 // Every check of the handshake, in the order a vendor would want to hear about them.
 Result<PluginInfo> read_descriptor(const seamtrack_descriptor& d,
                                    const std::filesystem::path& file) {
@@ -133,24 +154,14 @@ Result<PluginInfo> read_descriptor(const seamtrack_descriptor& d,
                               d.struct_size, kFrozenPrefixSize));
   const std::string sdk = text(d.sdk_version);
   if (d.abi_version != host.abi_version)
-    return refuse(
-        ErrorCode::incompatible,
-        fmt::format("plugin ABI {} (built against SDK {}) does not match host ABI {} "
-                    "(SDK {}): rebuild the plugin against seamtrack SDK {}",
-                    d.abi_version, sdk, host.abi_version, host.sdk_version, host.sdk_version));
+    return *check_versions(d.abi_version, d.api_version, sdk, file);
   if (d.struct_size < kMinDescriptorSize)
     return refuse(
         ErrorCode::incompatible,
         fmt::format("descriptor is {} bytes, ABI {} needs at least {} (built against SDK "
                     "{}): rebuild the plugin against seamtrack SDK {}",
                     d.struct_size, host.abi_version, kMinDescriptorSize, sdk, host.sdk_version));
-  if (d.api_version > host.api_version)
-    return refuse(
-        ErrorCode::incompatible,
-        fmt::format("plugin needs API {} (built against SDK {}) but this host provides "
-                    "API {} (SDK {}): upgrade seamtrack, or rebuild the plugin against "
-                    "SDK {}",
-                    d.api_version, sdk, host.api_version, host.sdk_version, host.sdk_version));
+  if (auto e = check_versions(d.abi_version, d.api_version, sdk, file)) return *e;
   if (text(d.stdlib_tag) != host.stdlib_tag)
     return refuse(
         ErrorCode::incompatible,
@@ -234,11 +245,14 @@ Result<const seamtrack_descriptor*> descriptor_of(void* handle, const std::files
   return descriptor;
 }
 
-// A plugin linked against another libseamtrack (another ABI) cannot even be loaded; read from its
-// ELF file, before dlopen, which one it needs, so that the refusal names both.
-std::optional<Error> check_linked_framework(const std::filesystem::path& file) {
+// What the ELF file says, before dlopen runs any code of the library: a plugin linked against
+// another ABI's libseamtrack would fail to load with only "cannot open shared object file", and a
+// plugin of a newer API might call a function this host lacks. Both are refused here, naming both
+// versions. A file that is not a readable ELF library is left for dlopen to explain.
+std::optional<Error> check_file(const std::filesystem::path& file, std::string* refused_name) {
   auto elf = read_elf_linkage(file);
-  if (!elf) return std::nullopt;  // dlopen will say what is wrong with the file
+  if (!elf) return std::nullopt;
+  if (elf->note && refused_name != nullptr) *refused_name = elf->note->plugin_name;
   for (const auto& needed : elf->needed)
     if (needed.starts_with("libseamtrack.so") && needed != SEAMTRACK_SONAME)
       return make_error(ErrorCode::incompatible,
@@ -247,6 +261,9 @@ std::optional<Error> check_linked_framework(const std::filesystem::path& file) {
                                     needed, SEAMTRACK_SONAME, SEAMTRACK_ABI_VERSION,
                                     SEAMTRACK_SDK_VERSION, SEAMTRACK_SDK_VERSION),
                         file.string());
+  if (elf->note)
+    return check_versions(elf->note->abi_version, elf->note->api_version, elf->note->sdk_version,
+                          file);
   return std::nullopt;
 }
 
@@ -277,30 +294,17 @@ Result<std::shared_ptr<PluginLibrary>> PluginLibrary::open(const std::filesystem
                                                            std::string* refused_name) {
   // Absolute, so that dlopen never searches the loader path for a bare file name.
   const std::filesystem::path file = std::filesystem::absolute(given).lexically_normal();
-  if (auto e = check_linked_framework(file)) return *e;
+  if (auto e = check_file(file, refused_name)) return *e;
   // RTLD_NOW: a missing symbol fails here, at start-up, not in the middle of a weld.
   // RTLD_LOCAL: two plugins may carry private copies of the same helper without clashing.
   dlerror();
   void* handle = dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (handle == nullptr) {
     const char* reason = dlerror();
-    Error cannot_load = make_error(
+    return make_error(
         ErrorCode::incompatible,
         fmt::format("cannot be loaded: {}", reason != nullptr ? reason : "unknown reason"),
         file.string());
-    // A plugin built against a newer SDK may call functions this host lacks. Loaded lazily, its
-    // descriptor can still be read, so the refusal can name both versions instead.
-    void* lazy = dlopen(file.c_str(), RTLD_LAZY | RTLD_LOCAL);
-    if (lazy == nullptr) return cannot_load;
-    auto descriptor = descriptor_of(lazy, file);
-    Error verdict = cannot_load;
-    if (descriptor) {
-      auto info = read_descriptor(**descriptor, file);
-      if (!info) verdict = std::move(info).error();
-      if (refused_name != nullptr) *refused_name = frozen_name(**descriptor);
-    }
-    dlclose(lazy);
-    return verdict;
   }
   auto descriptor = descriptor_of(handle, file);
   if (!descriptor) {

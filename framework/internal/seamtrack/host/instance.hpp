@@ -44,11 +44,12 @@ class Instance {
   Status shutdown();    // any -> finalized (idempotent)
   Status recover();     // error -> unconfigured (or finalized when the plugin cannot recover)
 
-  // The capability interface, or nullptr when the plugin does not offer it.
+  // The capability interface, or nullptr when the plugin does not offer it. Call it through the
+  // typed instance (move_linear(), ...): the interface itself bypasses the lifecycle checks.
   template <class Capability>
   Capability* capability() const {
-    void* p = query(Capability::capability_id);
-    return static_cast<Capability*>(p);
+    const Lock held = lock();
+    return static_cast<Capability*>(query(Capability::capability_id));
   }
 
   // Only instantiate() can make one: the constructors take this key.
@@ -65,6 +66,8 @@ class Instance {
  protected:
   using Lock = std::unique_lock<std::mutex>;
   [[nodiscard]] Lock lock() const { return Lock(mutex_); }
+  // The plugin's answer to a capability query; the caller holds the lock.
+  void* query(std::string_view capability_id) const;
 
   // ok when the state is one of `allowed` (the caller holds the lock); otherwise invalid_state:
   // "robot-link `r1` in inactive state trying move_linear() requiring active".
@@ -78,7 +81,6 @@ class Instance {
   [[nodiscard]] Component& component() const { return *component_; }
 
  private:
-  void* query(std::string_view capability_id) const;
   template <class Callback>
   Status transition(std::string_view call, std::initializer_list<State> from, Callback callback,
                     State to);
@@ -131,7 +133,7 @@ class OptimiserInstance : public Instance {
   Result<Summary> optimise(Problem& problem);   // active; refuses problems it does not accept
 
  private:
-  bool accepts_locked(std::string_view problem_type);
+  Result<bool> accepts_locked(std::string_view problem_type);
 };
 
 // Creates an instance of `library` under the manifest id `id` through the plugin's create

@@ -101,6 +101,9 @@ ParamSet validate_params(const YAML::Node& params, const PluginInfo& plugin,
                          const std::string& yaml_path, SourceMark fallback,
                          std::vector<Diagnostic>& diagnostics);
 
+// Puts diagnostics in the order of the file (line, then column), as a reader goes through it.
+void sort_by_position(std::vector<Diagnostic>& diagnostics);
+
 // parse_manifest, then a registry scanned over the standard search order (the manifest's
 // plugin_paths first), then resolve_plugins.
 ManifestCheck load_manifest(const std::filesystem::path& file, PluginRegistry& registry);

@@ -63,9 +63,11 @@ bool is_valid_plugin_name(std::string_view name) noexcept;
 // library stays loaded while any instance lives (dlclose runs in the destructor).
 class PluginLibrary {
  public:
-  // Loads with RTLD_NOW | RTLD_LOCAL and validates the descriptor. A refusal is an Error whose
-  // source is the file and whose message names both versions and the fix. When the descriptor could
-  // be read, `refused_name` receives the plugin's name (so a manifest can say "found but refused").
+  // Reads the version note and the needed libseamtrack soname from the file (refusing without
+  // running any of its code), then loads with RTLD_NOW | RTLD_LOCAL and validates the descriptor. A
+  // refusal is an Error whose source is the file and whose message names both versions and the fix.
+  // When the descriptor could be read, `refused_name` receives the plugin's name (so a manifest can
+  // say "found but refused").
   static Result<std::shared_ptr<PluginLibrary>> open(const std::filesystem::path& file,
                                                      std::string* refused_name = nullptr);
 
