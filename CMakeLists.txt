@@ -25,8 +25,8 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}
 set(SEAMTRACK_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/seamtrack/plugins)
 set(SEAMTRACK_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/${SEAMTRACK_PLUGIN_INSTALL_DIR})
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
-# The build tree has the install tree's layout, so the relative install RPATH serves both (and no
-# padded placeholder RPATH with empty entries, which would mean the current directory).
+# The build tree has the install tree's layout, so the relative install RPATH serves both. (CMake's
+# padded build RPATH would otherwise hold empty entries, which mean the current directory.)
 set(CMAKE_BUILD_WITH_INSTALL_RPATH ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers)

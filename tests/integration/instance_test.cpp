@@ -36,6 +36,19 @@ ParamSet robot_params(const std::string& mode = "normal") {
   return p;
 }
 
+// A configured fixture sensor: `columns` points per profile on row `row_px`, `exposure_ms` each.
+std::unique_ptr<SensorInstance> sensor(std::int64_t columns, double row_px, double exposure_ms) {
+  auto s = instantiate<SensorInstance>(open("fixture-sensor"), "s1");
+  EXPECT_TRUE(s.ok());
+  if (!s) return nullptr;
+  ParamSet p;
+  p.set("columns", columns);
+  p.set("row_px", row_px);
+  p.set("exposure_ms", exposure_ms);
+  EXPECT_TRUE((*s)->configure(p).ok());
+  return std::move(s).value();
+}
+
 std::unique_ptr<RobotLinkInstance> robot(const std::string& id = "r1") {
   auto r = instantiate<RobotLinkInstance>(open("fixture-robot"), id);
   EXPECT_TRUE(r.ok());
@@ -175,17 +188,12 @@ TEST(Instantiate, AnInstanceKeepsItsLibraryLoadedUntilItIsDestroyed) {
 }
 
 TEST(Instances, SensorAndOptimiserCallsGoThroughTheGuards) {
-  auto s = instantiate<SensorInstance>(open("fixture-sensor"), "s1");
-  ASSERT_TRUE(s.ok());
-  ParamSet sp;
-  sp.set("columns", std::int64_t{8});
-  sp.set("row_px", 300.0);
-  sp.set("exposure_ms", 0.0);
-  ASSERT_TRUE((*s)->configure(sp).ok());
-  EXPECT_EQ((*s)->next_profile(std::chrono::milliseconds(1)).error().code,
+  auto s = sensor(8, 300.0, 0.0);
+  ASSERT_NE(s, nullptr);
+  EXPECT_EQ(s->next_profile(std::chrono::milliseconds(1)).error().code,
             ErrorCode::invalid_state);
-  ASSERT_TRUE((*s)->activate().ok());
-  auto profile = (*s)->next_profile(std::chrono::milliseconds(1));
+  ASSERT_TRUE(s->activate().ok());
+  auto profile = s->next_profile(std::chrono::milliseconds(1));
   ASSERT_TRUE(profile.ok());
   EXPECT_EQ(profile->points.size(), 8u);
   EXPECT_EQ(profile->points[3].v, 300.0);
@@ -217,25 +225,20 @@ TEST(Instances, SensorAndOptimiserCallsGoThroughTheGuards) {
 }
 
 TEST(Instances, CallsIntoOneInstanceNeverOverlap) {
-  auto s = instantiate<SensorInstance>(open("fixture-sensor"), "s1");
-  ASSERT_TRUE(s.ok());
-  ParamSet p;
-  p.set("columns", std::int64_t{4});
-  p.set("row_px", 10.0);
-  p.set("exposure_ms", 0.2);
-  ASSERT_TRUE((*s)->configure(p).ok());
-  ASSERT_TRUE((*s)->activate().ok());
+  auto s = sensor(4, 10.0, 0.2);
+  ASSERT_NE(s, nullptr);
+  ASSERT_TRUE(s->activate().ok());
   // One thread toggles the lifecycle while this one acquires: the plugin must never see both.
   std::thread toggler([&] {
     for (int i = 0; i < 150; ++i) {
-      (void)(*s)->deactivate();
-      (void)(*s)->activate();
+      (void)s->deactivate();
+      (void)s->activate();
     }
   });
   int profiles = 0;
   std::vector<std::string> unexpected;  // asserted after the join: the thread must not outlive us
   for (int i = 0; i < 300; ++i) {
-    auto profile = (*s)->next_profile(std::chrono::milliseconds(1));
+    auto profile = s->next_profile(std::chrono::milliseconds(1));
     if (profile)
       ++profiles;
     else if (profile.error().code != ErrorCode::invalid_state)  // deactivated just then: fine
@@ -243,10 +246,10 @@ TEST(Instances, CallsIntoOneInstanceNeverOverlap) {
   }
   toggler.join();
   EXPECT_TRUE(unexpected.empty()) << unexpected.size() << " bad answers, e.g. " << unexpected[0];
-  if ((*s)->state() != State::active) {
-    ASSERT_TRUE((*s)->activate().ok());
+  if (s->state() != State::active) {
+    ASSERT_TRUE(s->activate().ok());
   }
-  auto last = (*s)->next_profile(std::chrono::milliseconds(1));
+  auto last = s->next_profile(std::chrono::milliseconds(1));
   EXPECT_TRUE(last.ok()) << last.error().what();
   EXPECT_GT(profiles, 0);
 }
