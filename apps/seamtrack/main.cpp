@@ -28,8 +28,9 @@ std::string json_target(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   using namespace seamtrack::cli;
-  CLI::App app("seamtrack: calibrate a laser profilometer on a welding robot, find seams, weld.",
-               "seamtrack");
+  CLI::App app(
+      "seamtrack: seam tracking for welding robots (plugins, cell manifests, virtual cell).",
+      "seamtrack");
   app.footer(R"(Examples:
   seamtrack demo                                   run the virtual cell end to end
   seamtrack check examples/cells/virtual-cell.yaml validate a cell manifest
