@@ -190,8 +190,7 @@ TEST(Instantiate, AnInstanceKeepsItsLibraryLoadedUntilItIsDestroyed) {
 TEST(Instances, SensorAndOptimiserCallsGoThroughTheGuards) {
   auto s = sensor(8, 300.0, 0.0);
   ASSERT_NE(s, nullptr);
-  EXPECT_EQ(s->next_profile(std::chrono::milliseconds(1)).error().code,
-            ErrorCode::invalid_state);
+  EXPECT_EQ(s->next_profile(std::chrono::milliseconds(1)).error().code, ErrorCode::invalid_state);
   ASSERT_TRUE(s->activate().ok());
   auto profile = s->next_profile(std::chrono::milliseconds(1));
   ASSERT_TRUE(profile.ok());
