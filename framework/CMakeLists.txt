@@ -13,6 +13,7 @@ add_library(seamtrack_framework SHARED
   src/sdk/options.cpp
   src/sdk/params.cpp
   src/sdk/pose.cpp
+  src/sdk/pose_buffer.cpp
   src/sdk/time.cpp
   src/host/cell.cpp
   src/host/conformance.cpp

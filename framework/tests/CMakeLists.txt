@@ -4,6 +4,7 @@ add_executable(framework_tests
   error_test.cpp
   options_test.cpp
   params_test.cpp
+  pose_buffer_test.cpp
   pose_test.cpp
   text_test.cpp)
 target_link_libraries(framework_tests PRIVATE seamtrack_host GTest::gtest_main)

@@ -12,6 +12,7 @@
 #include "seamtrack/params.hpp"
 #include "seamtrack/plugin.hpp"
 #include "seamtrack/pose.hpp"
+#include "seamtrack/pose_buffer.hpp"
 #include "seamtrack/profile.hpp"
 #include "seamtrack/robot_link.hpp"
 #include "seamtrack/sensor.hpp"
