@@ -1,1 +1,2 @@
-# Sensor plugins: one add_subdirectory() per folder (none yet; see README.md).
+# Sensor plugins: one add_subdirectory() per folder; see README.md.
+add_subdirectory(line-extraction)

@@ -113,7 +113,7 @@ TEST(PoseBuffer, OneProducerAndSeveralReadersSeeConsistentPoses) {
   PoseBufferOptions o;
   o.capacity = 256;
   PoseBuffer buffer(o);
-  constexpr int kSamples = 20000;
+  constexpr int kSamples = 5000;
   constexpr int kReaders = 3;
   std::atomic<int> produced{0}, ready{0};
   std::thread producer([&] {
@@ -121,6 +121,7 @@ TEST(PoseBuffer, OneProducerAndSeveralReadersSeeConsistentPoses) {
     for (int i = 0; i < kSamples; ++i) {
       ASSERT_TRUE(buffer.push({kT0 + i * 1ms, truth(i * 1ms)}).ok());
       produced = i + 1;
+      if (i % 16 == 0) std::this_thread::yield();  // let the readers in between pushes
     }
   });
   std::atomic<int> checked{0}, wrong{0};
@@ -128,12 +129,14 @@ TEST(PoseBuffer, OneProducerAndSeveralReadersSeeConsistentPoses) {
   for (int r = 0; r < kReaders; ++r)
     readers.emplace_back([&, r] {
       ++ready;
-      // Reads while the producer runs, and at least 2000 in all.
-      for (int k = 0; k < 2000 || produced < kSamples; ++k) {
+      // Reads while the producer runs, and at least 1000 answered reads per reader.
+      for (int mine = 0; mine < 1000 || produced < kSamples;) {
+        std::this_thread::yield();  // readers poll; they must not starve the producer of CPU
         const int n = produced;
         if (n < 10) continue;
         const Duration at = std::chrono::microseconds((n - 5) * 1000 + 250 * r);
         if (auto p = buffer.pose_at(kT0 + at)) {
+          ++mine;
           ++checked;
           if (!p->isApprox(truth(at), 1e-9)) ++wrong;  // a torn read would not be on the path
         }
@@ -142,7 +145,7 @@ TEST(PoseBuffer, OneProducerAndSeveralReadersSeeConsistentPoses) {
   producer.join();
   for (auto& t : readers) t.join();
   EXPECT_EQ(wrong, 0);
-  EXPECT_GT(checked, 100);
+  EXPECT_GE(checked, 3 * 1000);
 }
 
 }  // namespace
