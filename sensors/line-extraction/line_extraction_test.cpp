@@ -54,12 +54,15 @@ struct Accuracy {
   std::size_t found = 0;
 };
 
-Accuracy measure(const Rendered& image, double offset = 0) {
+// RMS distance of the extracted centres from the truth; printed with `label` for the record.
+Accuracy measure(const char* label, const Rendered& image) {
   const auto points = LineExtractor().extract(image.view());
   double sum = 0;
   for (const auto& p : points)
-    sum += std::pow(p.v - (Rendered::true_centre(static_cast<int>(p.u)) + offset), 2);
-  return {points.empty() ? INFINITY : std::sqrt(sum / points.size()), points.size()};
+    sum += std::pow(p.v - Rendered::true_centre(static_cast<int>(p.u)), 2);
+  const Accuracy a{points.empty() ? INFINITY : std::sqrt(sum / points.size()), points.size()};
+  std::cout << label << ": RMS " << a.rms_px << " px over " << a.found << " columns\n";
+  return a;
 }
 
 TEST(LineExtractionOptions, DefaultsAreValid) {
@@ -71,25 +74,20 @@ TEST(LineExtractionOptions, DefaultsAreValid) {
 
 TEST(LineExtraction, NarrowStripeLowNoiseWithinThreeHundredthsOfAPixel) {
   // sigma 1.5 px, peak 200 DN, background 8 DN, noise sigma 2 DN.
-  const Accuracy a = measure(Rendered({{1.5, 200}}, 8, 2, 1));
-  std::cout << "sigma 1.5 px, noise 2 DN: RMS " << a.rms_px << " px over " << a.found
-            << " columns\n";
+  const Accuracy a = measure("sigma 1.5 px, noise 2 DN", Rendered({{1.5, 200}}, 8, 2, 1));
   EXPECT_EQ(a.found, 1280u);
   EXPECT_LE(a.rms_px, 0.03);
 }
 
 TEST(LineExtraction, WideStripeHigherNoiseWithinATenthOfAPixel) {
   // sigma 2.5 px, peak 200 DN, background 8 DN, noise sigma 5 DN.
-  const Accuracy a = measure(Rendered({{2.5, 200}}, 8, 5, 2));
-  std::cout << "sigma 2.5 px, noise 5 DN: RMS " << a.rms_px << " px over " << a.found
-            << " columns\n";
+  const Accuracy a = measure("sigma 2.5 px, noise 5 DN", Rendered({{2.5, 200}}, 8, 5, 2));
   EXPECT_EQ(a.found, 1280u);
   EXPECT_LE(a.rms_px, 0.1);
 }
 
 TEST(LineExtraction, NoiselessStripeIsFoundAlmostExactly) {
-  const Accuracy a = measure(Rendered({{1.5, 200}}, 8, 0, 3));
-  std::cout << "noiseless: RMS " << a.rms_px << " px (8-bit rounding only)\n";
+  const Accuracy a = measure("noiseless (8-bit rounding only)", Rendered({{1.5, 200}}, 8, 0, 3));
   EXPECT_LE(a.rms_px, 0.01);
 }
 
@@ -102,15 +100,15 @@ TEST(LineExtraction, BlankColumnsGiveNothing) {
 
 TEST(LineExtraction, ASaturatedStripeIsCentredOnItsFlatTop) {
   // Twice the sensor's range: the top is clipped at 255 over several rows.
-  const Accuracy a = measure(Rendered({{2.0, 500}}, 8, 2, 4));
-  std::cout << "saturated: RMS " << a.rms_px << " px\n";
+  const Accuracy a = measure("saturated", Rendered({{2.0, 500}}, 8, 2, 4));
   EXPECT_EQ(a.found, 1280u);
   EXPECT_LE(a.rms_px, 0.05);
 }
 
 TEST(LineExtraction, TheBrighterStripeWinsOverAWeakerWiderReflection) {
   // A reflection 60 rows below, dimmer (120 DN) but wider, so with more light in total.
-  const Accuracy a = measure(Rendered({{1.5, 200}, {4.0, 120, 60.0}}, 8, 2, 5));
+  const Accuracy a =
+      measure("with a reflection", Rendered({{1.5, 200}, {4.0, 120, 60.0}}, 8, 2, 5));
   EXPECT_EQ(a.found, 1280u);
   EXPECT_LE(a.rms_px, 0.03);  // the main stripe everywhere, never the reflection
 }
