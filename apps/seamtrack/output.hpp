@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "seamtrack/atomic_file.hpp"
 #include "seamtrack/error.hpp"
 
 namespace seamtrack::cli {
@@ -43,8 +44,5 @@ class Output {
 // Indented JSON text; bytes that are not UTF-8 (a Latin-1 manifest, a binary plugin name) become
 // U+FFFD instead of aborting the program.
 std::string json_text(const nlohmann::json& value);
-
-// Writes `text` to `file` through a temporary file, fsync and rename.
-Status write_file_atomically(const std::filesystem::path& file, const std::string& text);
 
 }  // namespace seamtrack::cli

@@ -1,8 +1,10 @@
 # Unit tests of the SDK and the framework, next to their code.
 add_executable(framework_tests
+  calibration_test.cpp
   elf_reader_test.cpp
   error_test.cpp
   options_test.cpp
+  model_test.cpp
   params_test.cpp
   pose_buffer_test.cpp
   pose_test.cpp
