@@ -8,8 +8,11 @@ file(STRINGS include/seamtrack/abi.h abi_line REGEX "^#define SEAMTRACK_ABI_VERS
 string(REGEX MATCH "[0-9]+" SEAMTRACK_ABI_VERSION "${abi_line}")
 
 add_library(seamtrack_framework SHARED
+  src/sdk/atomic_file.cpp
+  src/sdk/calibration.cpp
   src/sdk/component.cpp
   src/sdk/error.cpp
+  src/sdk/model.cpp
   src/sdk/options.cpp
   src/sdk/params.cpp
   src/sdk/pose.cpp
@@ -40,7 +43,7 @@ target_include_directories(seamtrack_framework
     ${CMAKE_CURRENT_SOURCE_DIR}/internal)
 target_link_libraries(seamtrack_framework
   PUBLIC Eigen3::Eigen fmt::fmt
-  PRIVATE yaml-cpp spdlog::spdlog ${CMAKE_DL_LIBS})
+  PRIVATE yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 target_compile_definitions(seamtrack_framework PRIVATE
   SEAMTRACK_SONAME="libseamtrack.so.${SEAMTRACK_ABI_VERSION}"
   SEAMTRACK_BUILD_LIB_DIR="${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}"
