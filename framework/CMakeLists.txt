@@ -65,3 +65,7 @@ install(FILES ${PROJECT_BINARY_DIR}/generated/include/seamtrack/version.hpp
 if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+
+# The virtual world (scenes) and the virtual cell built on it.
+add_subdirectory(world)
+add_subdirectory(virtual-cell)

@@ -19,6 +19,18 @@ get_property(plugins GLOBAL PROPERTY SEAMTRACK_PLUGINS)
 add_dependencies(integration_tests seamtrack ${fixtures} ${plugins})
 gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60)
 
+# `seamtrack scan` end to end on the virtual cell: seconds per test, so labelled slow.
+add_executable(scan_tests integration/scan_test.cpp)
+target_include_directories(scan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(scan_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(scan_tests PRIVATE
+  SEAMTRACK_FIXTURE_PLUGIN_DIR="${FIXTURE_PLUGIN_DIR}"
+  SEAMTRACK_PLUGIN_OUTPUT_DIR="${SEAMTRACK_PLUGIN_OUTPUT_DIR}"
+  SEAMTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SEAMTRACK_PROGRAM="$<TARGET_FILE:seamtrack>")
+add_dependencies(scan_tests seamtrack ${plugins})
+gtest_discover_tests(scan_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 600)
+
 # The conformance kit on every plugin the project builds, and on the good fixtures.
 foreach(plugin ${plugins} fixture-robot fixture-sensor fixture-optimiser)
   add_test(NAME conformance.${plugin}

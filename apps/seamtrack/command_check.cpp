@@ -1,4 +1,5 @@
 // seamtrack check MANIFEST: validates a cell manifest against the plugins' schemas.
+#include "cell_session.hpp"
 #include "commands.hpp"
 #include "manifest_report.hpp"
 #include "output.hpp"
@@ -47,7 +48,7 @@ Command add_check_command(CLI::App& app, const GlobalOptions& global) {
   return [manifest, &global] {
     Output out(global.json);
     host::PluginRegistry registry;
-    host::ManifestCheck check = host::load_manifest(*manifest, registry);
+    host::ManifestCheck check = check_cell_manifest(*manifest, registry);
     if (check.ok()) host::try_create_each(check);
     json result = report_manifest(check);
     if (!check.ok()) {

@@ -5,8 +5,8 @@
 
 #include <cmath>
 #include <filesystem>
-#include <thread>
 
+#include "cell_session.hpp"
 #include "commands.hpp"
 #include "manifest_report.hpp"
 #include "output.hpp"
@@ -58,8 +58,8 @@ struct Run {
 
 // Drives the square and samples the pose stream every ~10 ms; files are written afterwards, so no
 // I/O sits in the sampling loop.
-Result<Run> drive_square(host::RobotLinkInstance& robot, double side_mm, double speed_mm_s,
-                         const Output& out) {
+Result<Run> drive_square(host::RobotLinkInstance& robot, Clock& clock, double side_mm,
+                         double speed_mm_s, const Output& out) {
   auto start = robot.read_pose();
   if (!start) return start.error();
   Run run;
@@ -72,7 +72,7 @@ Result<Run> drive_square(host::RobotLinkInstance& robot, double side_mm, double 
     run.legs.push_back({corner, next});
     corner = next;
   }
-  const Timestamp t0 = Timestamp::now();
+  const Timestamp t0 = clock.now();
   for (std::size_t i = 0; i < run.legs.size(); ++i) {
     const Leg& leg = run.legs[i];
     if (Status s = robot.move_linear(leg.to, speed_mm_s); !s) return s.error();
@@ -80,9 +80,9 @@ Result<Run> drive_square(host::RobotLinkInstance& robot, double side_mm, double 
     // A robot that never reports the end of the move must not hang the demo.
     const double expected_s = side_mm / speed_mm_s;
     const Timestamp deadline =
-        Timestamp::now() + Duration(static_cast<std::int64_t>((2 * expected_s + 5) * 1e9));
+        clock.now() + Duration(static_cast<std::int64_t>((2 * expected_s + 5) * 1e9));
     for (;;) {
-      if (Timestamp::now() > deadline) {
+      if (clock.now() > deadline) {
         (void)robot.stop();
         return make_error(ErrorCode::timeout,
                           fmt::format("the robot did not finish leg {} ({:.1f} s expected) within "
@@ -99,13 +99,13 @@ Result<Run> drive_square(host::RobotLinkInstance& robot, double side_mm, double 
       auto moving = robot.is_moving();
       if (!moving) return moving.error();
       if (!*moving) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      clock.sleep_for(std::chrono::milliseconds(10));
     }
   }
   auto end = robot.read_pose();
   if (!end) return end.error();
   run.final_error_mm = translation_distance_mm(end->pose, run.legs.back().to);
-  run.duration_s = (Timestamp::now() - t0).count() * 1e-9;
+  run.duration_s = (clock.now() - t0).count() * 1e-9;
   if (run.samples.size() > 1)
     run.mean_interval_ms =
         1e3 * (run.samples.back().t_s - run.samples.front().t_s) / double(run.samples.size() - 1);
@@ -172,24 +172,12 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
     const fs::path manifest =
         options->manifest.empty() ? default_manifest() : fs::path(options->manifest);
     out.say("[1/4] checking {}", manifest.string());
-    host::PluginRegistry registry;
-    const host::ManifestCheck check = host::load_manifest(manifest, registry);
-    json result{{"manifest", report_manifest(check)}};
-    if (!check.ok()) {
-      out.say("the demo manifest is invalid; fix the errors above");
-      return out.finish(result, kInvalidInput);
-    }
-    out.say("[2/4] configuring cell `{}`: {} component{}", check.manifest.cell,
-            check.manifest.components().size(), check.manifest.components().size() == 1 ? "" : "s");
-    auto cell = host::Cell::configure(check.manifest);
-    if (!cell) {
-      out.fail(cell.error());
-      return out.finish(result, exit_code_for(cell.error()));
-    }
-    if (Status s = (*cell)->activate(); !s) {
-      out.fail(s.error());
-      return out.finish(result, exit_code_for(s.error()));
-    }
+    OpenedCell opened = open_cell(manifest, out);
+    json result{{"manifest", opened.report}};
+    if (!opened.session) return out.finish(result, opened.exit_code);
+    const std::unique_ptr<host::Cell>& cell = opened.session->cell;
+    out.say("[2/4] cell `{}`: {} component{} configured and active", cell->name(),
+            cell->instances().size(), cell->instances().size() == 1 ? "" : "s");
     std::error_code ec;
     fs::create_directories(options->out, ec);
     if (ec) {
@@ -197,10 +185,10 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
                "choose a writable --out DIR");
       return out.finish(result, kRuntimeFailure);
     }
-    out.say("[3/4] robot `{}`: square path, {:.0f} mm sides", (*cell)->robot().id(),
-            options->side_mm);
-    auto stats = drive_square((*cell)->robot(), options->side_mm, options->speed_mm_s, out);
-    (void)(*cell)->deactivate();
+    out.say("[3/4] robot `{}`: square path, {:.0f} mm sides", cell->robot().id(), options->side_mm);
+    auto stats = drive_square(cell->robot(), *opened.session->clock, options->side_mm,
+                              options->speed_mm_s, out);
+    (void)cell->deactivate();
     if (!stats) {
       out.fail(stats.error(), "check the robot link; `seamtrack check` validates the manifest");
       return out.finish(result, kRuntimeFailure);

@@ -137,6 +137,12 @@ TEST(Model, LaserAndCameraPositionsInTheSensorFrame) {
   EXPECT_NEAR((camera_centre_in_sensor(p) - camera).norm(), 0, 1e-9);
 }
 
+TEST(Model, TheLaserApexLiesOnTheTiltedPlane) {
+  Parameters p = nominal();
+  p[theta_deg] = 0.5;
+  EXPECT_NEAR(laser_origin_in_sensor(p).x(), 0, 1e-12);
+}
+
 TEST(Model, PointsBehindTheCameraHaveNoImage) {
   const Parameters p = nominal();
   EXPECT_FALSE(image_point(p, camera_centre_in_sensor(p) - Eigen::Vector3d(0, 0, 10)).has_value());

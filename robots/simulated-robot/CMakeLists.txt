@@ -6,7 +6,7 @@ set_target_properties(simulated-robot-core PROPERTIES CXX_VISIBILITY_PRESET hidd
   VISIBILITY_INLINES_HIDDEN ON)
 
 seamtrack_add_plugin(simulated-robot SOURCES simulated_robot.cpp)
-target_link_libraries(simulated-robot PRIVATE simulated-robot-core)
+target_link_libraries(simulated-robot PRIVATE simulated-robot-core seamtrack-virtual)
 
 if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
   add_executable(simulated_robot_tests simulated_arm_test.cpp)

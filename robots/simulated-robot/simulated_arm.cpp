@@ -10,8 +10,22 @@
 
 namespace seamtrack::sim {
 namespace {
+
 constexpr double kRad = std::numbers::pi / 180.0;
+
+// A small rigid displacement: Gaussian translation (sigma_mm per axis) and rotation vector.
+Pose random_displacement(std::mt19937_64& rng, double sigma_mm, double sigma_deg) {
+  std::normal_distribution<double> unit(0.0, 1.0);
+  const Eigen::Vector3d dp(unit(rng), unit(rng), unit(rng));
+  const Eigen::Vector3d dr(unit(rng), unit(rng), unit(rng));
+  Pose d = Pose::Identity();
+  d.translation() = sigma_mm * dp;
+  const Eigen::Vector3d w = sigma_deg * kRad * dr;
+  if (w.norm() > 0) d.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+  return d;
 }
+
+}  // namespace
 
 Status SimulatedArmOptions::validate() const {
   OptionChecker check("SimulatedArmOptions");
@@ -21,6 +35,8 @@ Status SimulatedArmOptions::validate() const {
   check.positive("max_rotation_speed_deg_s", max_rotation_speed_deg_s);
   check.non_negative("repeatability_mm", repeatability_mm);
   check.non_negative("repeatability_deg", repeatability_deg);
+  check.non_negative("pose_error_mm", pose_error_mm);
+  check.non_negative("pose_error_deg", pose_error_deg);
   return check.status();
 }
 
@@ -38,8 +54,11 @@ Status SimulatedArm::move_linear(const Pose& target, double speed_mm_s, Timestam
   if (is_moving(now))
     return make_error(ErrorCode::invalid_state,
                       "a move is still running; wait until is_moving() is false, or stop()");
+  start_error_ = error_at(now);
   start_ = nominal_at(now);
   target_ = target;
+  if (options_.pose_error_mm > 0 || options_.pose_error_deg > 0)
+    target_error_ = random_displacement(rng_, options_.pose_error_mm, options_.pose_error_deg);
   const double seconds =
       std::max(translation_distance_mm(start_, target_) / speed_mm_s,
                rotation_distance_rad(start_, target_) / (options_.max_rotation_speed_deg_s * kRad));
@@ -49,25 +68,35 @@ Status SimulatedArm::move_linear(const Pose& target, double speed_mm_s, Timestam
 }
 
 void SimulatedArm::stop(Timestamp now) {
+  start_error_ = target_error_ = error_at(now);
   start_ = target_ = nominal_at(now);
   t0_ = t1_ = now;
 }
 
+double SimulatedArm::progress(Timestamp t) const {
+  if (t >= t1_) return 1;
+  if (t <= t0_) return 0;
+  return double((t - t0_).count()) / double((t1_ - t0_).count());
+}
+
 Pose SimulatedArm::nominal_at(Timestamp t) const {
-  if (t >= t1_) return target_;
-  if (t <= t0_) return start_;
-  return interpolate(start_, target_, double((t - t0_).count()) / double((t1_ - t0_).count()));
+  return interpolate(start_, target_, progress(t));
+}
+
+Pose SimulatedArm::error_at(Timestamp t) const {
+  return interpolate(start_error_, target_error_, progress(t));
+}
+
+Pose SimulatedArm::true_at(Timestamp t) const {
+  return nominal_at(t) * error_at(t);
 }
 
 Pose SimulatedArm::measured_at(Timestamp t) {
+  const Pose noise =
+      random_displacement(rng_, options_.repeatability_mm, options_.repeatability_deg);
   Pose pose = nominal_at(t);
-  std::normal_distribution<double> unit(0.0, 1.0);
-  const Eigen::Vector3d dp(unit(rng_), unit(rng_), unit(rng_));
-  const Eigen::Vector3d dr(unit(rng_), unit(rng_), unit(rng_));
-  pose.translation() += options_.repeatability_mm * dp;
-  const Eigen::Vector3d w = options_.repeatability_deg * kRad * dr;  // small rotation vector
-  if (w.norm() > 0)
-    pose.linear() = pose.linear() * Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+  pose.translation() += noise.translation();
+  pose.linear() = pose.linear() * noise.linear();
   return pose;
 }
 

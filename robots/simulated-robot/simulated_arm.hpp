@@ -1,7 +1,8 @@
 // The motion model behind the simulated-robot plugin, apart from the plugin boundary so that it can
 // be unit-tested with an explicit clock: straight-line moves at a commanded speed (translation
-// lerp, rotation slerp; a move lasts as long as the slower of the two) and measured poses with
-// Gaussian repeatability noise, deterministic for a seed.
+// lerp, rotation slerp; a move lasts as long as the slower of the two), measured poses with
+// Gaussian repeatability noise, and a true pose with a positioning error per move; deterministic
+// for a seed.
 #pragma once
 
 #include <array>
@@ -19,9 +20,11 @@ struct SimulatedArmOptions {
   std::array<double, 6> home = {0.0, 0.0, 400.0, 180.0, 0.0, 0.0};
   double max_speed_mm_s = 250.0;           // fastest linear speed a move may command
   double max_rotation_speed_deg_s = 90.0;  // fastest reorientation
-  double repeatability_mm = 0.02;          // sigma of the position noise, per axis
-  double repeatability_deg = 0.002;        // sigma of the orientation noise, per axis
-  std::uint64_t seed = 1;                  // noise generator seed
+  double repeatability_mm = 0.02;          // sigma of the noise of each reported pose, per axis
+  double repeatability_deg = 0.002;        // ... of its orientation, per axis
+  double pose_error_mm = 0;   // sigma of the true positioning error of each move, per axis
+  double pose_error_deg = 0;  // ... of its orientation
+  std::uint64_t seed = 1;     // noise generator seed
 
   [[nodiscard]] Status validate() const;
 };
@@ -40,13 +43,21 @@ class SimulatedArm {
 
   // Noise-free pose at time t.
   [[nodiscard]] Pose nominal_at(Timestamp t) const;
-  // nominal_at(t) disturbed by the repeatability noise (advances the noise generator).
+  // nominal_at(t) disturbed by the repeatability noise (advances the noise generator): what the
+  // controller reports.
   Pose measured_at(Timestamp t);
+  // Where the flange really is: nominal_at(t) with the positioning error, which changes smoothly
+  // from the last move's error to the current move's over the move.
+  [[nodiscard]] Pose true_at(Timestamp t) const;
 
  private:
+  [[nodiscard]] double progress(Timestamp t) const;  // 0..1 through the current move
+  [[nodiscard]] Pose error_at(Timestamp t) const;
+
   SimulatedArmOptions options_;
   Pose start_ = Pose::Identity();
   Pose target_ = Pose::Identity();
+  Pose start_error_ = Pose::Identity(), target_error_ = Pose::Identity();
   Timestamp t0_, t1_;
   std::mt19937_64 rng_;
 };

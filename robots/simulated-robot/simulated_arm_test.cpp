@@ -115,5 +115,40 @@ TEST(SimulatedArm, NoiseHasTheConfiguredSigmaAndRepeatsForASeed) {
   EXPECT_NE(c.measured_at(kT0).translation(), fresh.measured_at(kT0).translation());
 }
 
+TEST(SimulatedArm, TruePoseCarriesAPositioningErrorPerMoveThatReportsDoNotShow) {
+  SimulatedArmOptions o = noiseless();
+  o.pose_error_mm = 0.05;
+  o.pose_error_deg = 0.01;
+  SimulatedArm arm(o, kT0);
+  const Pose home = arm.nominal_at(kT0);
+  EXPECT_TRUE(arm.true_at(kT0).isApprox(home, 1e-12));  // no move yet, no error
+  ASSERT_TRUE(arm.move_linear(shifted(home, 10, 0, 0), 10, kT0));
+  const Timestamp end = kT0 + 1s;
+  const double error_mm = translation_distance_mm(arm.true_at(end), arm.nominal_at(end));
+  EXPECT_GT(error_mm, 1e-4);
+  EXPECT_LT(error_mm, 0.05 * 5);  // five sigma of three axes
+  EXPECT_GT(rotation_distance_rad(arm.true_at(end), arm.nominal_at(end)), 0);
+  // Halfway the error is blended from the start's (none) toward the target's.
+  const Timestamp mid = kT0 + 500ms;
+  const double half_mm = translation_distance_mm(arm.true_at(mid), arm.nominal_at(mid));
+  EXPECT_LT(half_mm, error_mm);
+  // The reports are the nominal path: the positioning error is invisible to the controller.
+  EXPECT_TRUE(arm.measured_at(end).isApprox(arm.nominal_at(end), 1e-12));
+}
+
+TEST(SimulatedArm, PositioningErrorsAreDeterministicForASeed) {
+  SimulatedArmOptions o = noiseless();
+  o.pose_error_mm = 0.05;
+  SimulatedArm a(o, kT0), b(o, kT0);
+  const Pose target = shifted(a.nominal_at(kT0), 0, 5, 0);
+  ASSERT_TRUE(a.move_linear(target, 10, kT0));
+  ASSERT_TRUE(b.move_linear(target, 10, kT0));
+  EXPECT_TRUE(a.true_at(kT0 + 2s).isApprox(b.true_at(kT0 + 2s), 1e-15));
+  o.seed = 99;
+  SimulatedArm c(o, kT0);
+  ASSERT_TRUE(c.move_linear(target, 10, kT0));
+  EXPECT_FALSE(a.true_at(kT0 + 2s).isApprox(c.true_at(kT0 + 2s), 1e-9));
+}
+
 }  // namespace
 }  // namespace seamtrack::sim

@@ -1,8 +1,13 @@
 // simulated-robot: the in-process robot link of the virtual cell (motion model in simulated_arm).
+// In a cell with a `world:` section it runs on the world's simulated clock, takes its noise from
+// the world's noise model and publishes its true flange pose for the simulated profilometer.
+#include <memory>
 #include <mutex>
 #include <optional>
+#include <random>
 
 #include "seamtrack/sdk.hpp"
+#include "seamtrack/virtual/world.hpp"
 #include "simulated_arm.hpp"
 
 namespace {
@@ -30,8 +35,10 @@ constexpr ParamSpec kParams[] = {
                    "seed of the noise generator"),
 };
 
-class SimulatedRobot final : public RobotLink, public Motion {
+class SimulatedRobot final : public RobotLink, public Motion, public virtual_cell::ArmTruth {
  public:
+  ~SimulatedRobot() override { detach(); }
+
   Status on_configure(const ParamSet& params) override {
     auto home = params.get_number_list("home");
     auto speed = params.get_number("max_speed_mm_s");
@@ -47,45 +54,85 @@ class SimulatedRobot final : public RobotLink, public Motion {
     options.repeatability_mm = *sigma_mm;
     options.repeatability_deg = *sigma_deg;
     options.seed = static_cast<std::uint64_t>(*seed);
+    world_ = virtual_cell::current_world();
+    clock_ = &system_clock();
+    time_offset_ = Duration(0);
+    jitter_ms_ = 0;
+    if (world_) {
+      // The world's noise model replaces the noise parameters, so that `noise: none` means none.
+      const virtual_cell::NoiseModel& noise = world_->noise();
+      options.repeatability_mm = noise.robot_report_mm;
+      options.repeatability_deg = noise.robot_report_deg;
+      options.pose_error_mm = noise.robot_pose_mm;
+      options.pose_error_deg = noise.robot_pose_deg;
+      options.seed = world_->stream_seed("robot");
+      clock_ = &world_->clock();
+      time_offset_ = Duration(std::llround(noise.time_offset_ms * 1e6));
+      jitter_ms_ = noise.time_jitter_ms;
+    }
     if (Status s = options.validate(); !s) return s;
-    std::lock_guard lock(mutex_);
-    arm_.emplace(options, Timestamp::now());
-    log().info("at home [{}], at most {} mm/s", fmt::join(options.home, ", "),
-               options.max_speed_mm_s);
+    {
+      std::lock_guard lock(mutex_);
+      arm_.emplace(options, clock_->now());
+      jitter_rng_.seed(options.seed ^ 0x7133e5ULL);
+    }
+    if (world_) world_->attach_arm(this);
+    log().info("at home [{}], at most {} mm/s{}", fmt::join(options.home, ", "),
+               options.max_speed_mm_s, world_ ? ", on the virtual cell's clock" : "");
     return {};
   }
   Status on_deactivate() override { return stop(); }
   Status on_cleanup() override {
+    detach();
     std::lock_guard lock(mutex_);
     arm_.reset();
     return {};
   }
 
+  // The controller's clock runs time_offset_ ahead of the camera's, and each stamp jitters.
   Result<TimedPose> read_pose() override {
     std::lock_guard lock(mutex_);
-    const Timestamp now = Timestamp::now();
-    return TimedPose{now, arm_->measured_at(now)};
+    const Timestamp now = clock_->now();
+    Duration stamp = time_offset_;
+    if (jitter_ms_ > 0)
+      stamp += Duration(
+          std::llround(std::normal_distribution<double>(0, jitter_ms_ * 1e6)(jitter_rng_)));
+    return TimedPose{now + stamp, arm_->measured_at(now)};
   }
   Status move_linear(const Pose& target, double speed_mm_s) override {
     std::lock_guard lock(mutex_);
-    return arm_->move_linear(target, speed_mm_s, Timestamp::now());
+    return arm_->move_linear(target, speed_mm_s, clock_->now());
   }
   Result<bool> is_moving() override {
     std::lock_guard lock(mutex_);
-    return arm_->is_moving(Timestamp::now());
+    return arm_->is_moving(clock_->now());
   }
   Status stop() override {
     std::lock_guard lock(mutex_);
-    arm_->stop(Timestamp::now());
+    arm_->stop(clock_->now());
     return {};
+  }
+  [[nodiscard]] Pose true_flange_at(Timestamp t) const override {
+    std::lock_guard lock(mutex_);
+    return arm_ ? arm_->true_at(t) : Pose::Identity();
   }
   void* query_capability(std::string_view id) noexcept override {
     return provide_capabilities<Motion>(this, id);
   }
 
  private:
-  std::mutex mutex_;
+  void detach() {
+    if (world_) world_->detach_arm(this);
+    world_.reset();
+  }
+
+  mutable std::mutex mutex_;
   std::optional<SimulatedArm> arm_;  // exists from configure to cleanup, as the lifecycle ensures
+  std::shared_ptr<virtual_cell::World> world_;
+  Clock* clock_ = &system_clock();
+  Duration time_offset_{0};
+  double jitter_ms_ = 0;
+  std::mt19937_64 jitter_rng_;
 };
 
 }  // namespace

@@ -1,14 +1,10 @@
 // The seamtrack program as a user runs it: exit codes, messages, --json.
-#include <sys/wait.h>
-
-#include <cstdlib>
-#include <fstream>
-#include <sstream>
+#include <algorithm>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "fixture_paths.hpp"
+#include "run_cli.hpp"
 
 namespace {
 
@@ -17,36 +13,18 @@ using testpaths::kFixtureDir;
 using testpaths::kSeamtrack;
 using testpaths::kSourceDir;
 
-struct CliRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
+using testcli::CliRun;
+using testcli::has;
+using testcli::slurp;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Runs `seamtrack <args>` through the shell in a scratch directory.
+// Runs `seamtrack <args>` in a scratch directory that is removed afterwards.
 CliRun seamtrack(const std::string& args, const std::string& env = "") {
   static int counter = 0;
   const fs::path dir = fs::temp_directory_path() / ("seamtrack-cli-" + std::to_string(::getpid()) +
                                                     "-" + std::to_string(counter++));
-  fs::create_directories(dir);
-  const std::string command = "cd '" + dir.string() + "' && { " + env + " '" + kSeamtrack.string() +
-                              "' " + args + "; } >out.txt 2>err.txt";
-  const int status = std::system(command.c_str());
-  CliRun r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "out.txt"),
-           slurp(dir / "err.txt")};
+  CliRun r = testcli::run_in(dir, args, env);
   fs::remove_all(dir);
   return r;
-}
-
-bool has(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
 }
 
 TEST(Cli, VersionNamesTheAbi) {
@@ -111,7 +89,9 @@ TEST(Cli, CheckAcceptsTheExampleCell) {
   const auto j = nlohmann::json::parse(r.out.substr(r.out.find('{')));
   EXPECT_EQ(j["valid"], true);
   EXPECT_EQ(j["components"][0]["plugin"], "simulated-robot");
-  EXPECT_EQ(j["components"][0]["params"]["seed"], "7");
+  EXPECT_EQ(j["components"][0]["params"]["max_speed_mm_s"], "250");
+  EXPECT_EQ(j["components"][1]["plugin"], "simulated-profilometer");
+  EXPECT_EQ(j["components"][1]["params"]["mode"], "\"image\"");
 }
 
 // Writes `text` to a scratch manifest file and returns its path.
@@ -194,10 +174,12 @@ TEST(Cli, PluginsJsonToAFileAndNothingRefusedWhenTheBuiltInDirectoryIsNamedAgain
   const auto j = nlohmann::json::parse(r.out.substr(r.out.find("{")));
   EXPECT_EQ(j["refused"].size(), 0u) << j["refused"].dump();
   EXPECT_EQ(j["searched"].size(), 1u);  // the environment's spelling of the build-tree directory
-  EXPECT_EQ(j["plugins"][0]["name"], "simulated-robot");
-  EXPECT_EQ(j["plugins"][0]["params"][1]["name"], "max_speed_mm_s");
-  EXPECT_EQ(j["plugins"][0]["params"][1]["unit"], "mm/s");
-  EXPECT_EQ(j["plugins"][0]["params"][1]["maximum"], 2000.0);
+  const auto robot = std::find_if(j["plugins"].begin(), j["plugins"].end(),
+                                  [](const auto& p) { return p["name"] == "simulated-robot"; });
+  ASSERT_NE(robot, j["plugins"].end());
+  EXPECT_EQ((*robot)["params"][1]["name"], "max_speed_mm_s");
+  EXPECT_EQ((*robot)["params"][1]["unit"], "mm/s");
+  EXPECT_EQ((*robot)["params"][1]["maximum"], 2000.0);
 }
 
 TEST(Cli, PluginsFromTheEnvironmentPath) {

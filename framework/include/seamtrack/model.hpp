@@ -215,8 +215,8 @@ std::optional<Eigen::Vector2d> image_from_undistorted(const Parameters& p,
 // points on the laser plane. nullopt behind the camera or where the distortion cannot be inverted.
 std::optional<Eigen::Vector2d> image_point(const Parameters& p, const Eigen::Vector3d& sensor);
 
-// Where the laser fan starts (its apex, on Z_S behind the working point) and the camera's
-// projection centre, in the sensor frame.
+// Where the laser fan starts (its apex, in the plane X_S = 0 behind the working point; on Z_S for
+// theta = 0) and the camera's projection centre, in the sensor frame.
 Eigen::Vector3d laser_origin_in_sensor(const Parameters& p);
 Eigen::Vector3d camera_centre_in_sensor(const Parameters& p);
 

@@ -2,7 +2,11 @@
 #pragma once
 
 #include "seamtrack/abi.h"
+#include "seamtrack/calibration.hpp"
 #include "seamtrack/capabilities/motion.hpp"
+#include "seamtrack/capabilities/sensor_model.hpp"
+#include "seamtrack/clock.hpp"
+#include "seamtrack/model.hpp"
 #include "seamtrack/component.hpp"
 #include "seamtrack/detector.hpp"
 #include "seamtrack/error.hpp"

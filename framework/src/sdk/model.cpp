@@ -48,9 +48,10 @@ std::optional<Eigen::Vector2d> image_point(const Parameters& p, const Eigen::Vec
 }
 
 Eigen::Vector3d laser_origin_in_sensor(const Parameters& p) {
-  // The laser plane meets the camera's X axis at (L, 0, 0) for any theta: the projector sits
-  // there, at distance L / sin(alpha) from the working point along -Z_S.
-  return camera_to_sensor(p.data(), Eigen::Vector3d(p[l_mm], 0, 0));
+  // The projector sits where the laser plane meets the camera's X axis, (L / cos(theta), 0, 0):
+  // on Z_S (at -L / sin(alpha)) for theta = 0, and always in the plane X_S = 0.
+  return camera_to_sensor(p.data(),
+                          Eigen::Vector3d(p[l_mm] / std::cos(radians(p[theta_deg])), 0, 0));
 }
 
 Eigen::Vector3d camera_centre_in_sensor(const Parameters& p) {

@@ -1,0 +1,68 @@
+#include "cell_session.hpp"
+
+#include "manifest_report.hpp"
+#include "seamtrack/virtual/world_config.hpp"
+
+namespace seamtrack::cli {
+
+host::ManifestCheck check_cell_manifest(const std::filesystem::path& manifest,
+                                        host::PluginRegistry& registry,
+                                        std::shared_ptr<virtual_cell::World>* world) {
+  host::ManifestCheck check = host::load_manifest(manifest, registry);
+  const YAML::Node& section = check.manifest.world;
+  if (!section.IsDefined() || section.IsNull()) return check;
+  auto config = virtual_cell::parse_world_config(section, check.diagnostics);
+  if (config) {
+    auto created = virtual_cell::World::create(*config);
+    if (!created) {
+      const YAML::Node scene = section["scene"];
+      const YAML::Mark mark = (scene ? scene : section).Mark();
+      check.diagnostics.push_back(
+          {"world.scene", {mark.line + 1, mark.column + 1}, created.error().what()});
+    } else if (world) {
+      *world = *created;
+    }
+  }
+  host::sort_by_position(check.diagnostics);
+  return check;
+}
+
+CellSession::~CellSession() {
+  cell.reset();
+  if (world) virtual_cell::set_current_world(nullptr);
+}
+
+OpenedCell open_cell(const std::filesystem::path& manifest, const Output& out) {
+  OpenedCell opened;
+  host::PluginRegistry registry;
+  std::shared_ptr<virtual_cell::World> world;
+  auto session = std::make_unique<CellSession>(check_cell_manifest(manifest, registry, &world));
+  session->world = std::move(world);
+  opened.report = report_manifest(session->check);
+  if (!session->check.ok()) {
+    out.say("{}: invalid; fix the errors above (`seamtrack check` lists them too)",
+            manifest.string());
+    opened.exit_code = kInvalidInput;
+    return opened;
+  }
+  if (session->world) {
+    virtual_cell::set_current_world(session->world);
+    session->clock = &session->world->clock();
+  }
+  auto cell = host::Cell::configure(session->check.manifest);
+  if (!cell) {
+    out.fail(cell.error());
+    opened.exit_code = exit_code_for(cell.error());
+    return opened;
+  }
+  if (Status s = (*cell)->activate(); !s) {
+    out.fail(s.error());
+    opened.exit_code = exit_code_for(s.error());
+    return opened;
+  }
+  session->cell = std::move(*cell);
+  opened.session = std::move(session);
+  return opened;
+}
+
+}  // namespace seamtrack::cli

@@ -1,0 +1,165 @@
+// seamtrack bench …: performance measurements that run their baseline side by side in one process
+// and print ratios (never a timed unit test).
+#include <sys/resource.h>
+
+#include <chrono>
+#include <numbers>
+
+#include "commands.hpp"
+#include "extraction_bench.hpp"
+#include "line_extraction.hpp"
+#include "output.hpp"
+#include "seamtrack/virtual/renderer.hpp"
+
+namespace seamtrack::cli {
+
+using nlohmann::json;
+
+namespace {
+
+struct RenderingOptions {
+  int poses = 15;
+  int profiles_per_pose = 500;
+  std::string mode = "image";
+};
+
+// The calibration's pose set over the small plate: three distances (focus -60, 0, +60 mm) times
+// five orientations (level, +-10 deg about X and about Y), each a pass along X of profiles 0.15 mm
+// apart. Every frame is traced, rendered and extracted and then dropped: memory stays that of one
+// frame.
+Result<json> bench_rendering(const RenderingOptions& o, const Output& out) {
+  virtual_cell::WorldConfig config;
+  config.scene = "cone-plate-small";
+  auto world = virtual_cell::World::create(config);
+  if (!world) return world.error();
+  const virtual_cell::CameraSettings camera;
+  virtual_cell::LaserRenderer renderer((*world)->shared_scene(), (*world)->true_sensor(), camera,
+                                       (*world)->noise(), 1);
+  const sensors::LineExtractor extractor;
+  std::vector<virtual_cell::StripeColumn> columns;
+  std::vector<std::uint8_t> image;
+  std::vector<ProfilePoint> points;
+  const world::ScanPass pass = (*world)->scene().scan_passes().front();
+  const double tilts[5][2] = {{0, 0}, {10, 0}, {-10, 0}, {0, 10}, {0, -10}};
+  std::size_t lit = 0;
+  std::uint64_t frame = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int pose = 0; pose < o.poses; ++pose) {
+    const double distance = 60.0 * (pose / 5 - 1);
+    Pose sensor = virtual_cell::sensor_pose_on_pass(pass, 0);
+    sensor.linear() =
+        sensor.linear() *
+        (Eigen::AngleAxisd(tilts[pose % 5][0] * std::numbers::pi / 180, Eigen::Vector3d::UnitX()) *
+         Eigen::AngleAxisd(tilts[pose % 5][1] * std::numbers::pi / 180, Eigen::Vector3d::UnitY()))
+            .toRotationMatrix();
+    const Eigen::Vector3d step = (pass.to - pass.from).normalized() * 0.15;
+    sensor.translation() -= distance * sensor.linear().col(2);
+    for (int k = 0; k < o.profiles_per_pose; ++k, ++frame) {
+      renderer.trace(sensor, columns);
+      if (o.mode == "image") {
+        renderer.render(columns, frame, image);
+        points = extractor.extract({image.data(), camera.width, camera.height, camera.width});
+      } else {
+        renderer.profile(columns, frame, points);
+      }
+      lit += points.size();
+      sensor.translation() += step;
+    }
+    out.say("  pose {:>2}/{}: {:+.0f} mm, tilt ({:+.0f}, {:+.0f}) deg", pose + 1, o.poses, distance,
+            tilts[pose % 5][0], tilts[pose % 5][1]);
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return json{{"frames", frame},    {"mode", o.mode},
+              {"seconds", seconds}, {"frames_per_s", double(frame) / seconds},
+              {"points", lit},      {"peak_rss_mb", double(usage.ru_maxrss) / 1024.0}};
+}
+
+}  // namespace
+
+Command add_bench_command(CLI::App& app, const GlobalOptions& global) {
+  auto* bench = app.add_subcommand("bench", "performance measurements with baselines and ratios");
+  bench->require_subcommand(1);
+  auto* extraction = bench->add_subcommand(
+      "extraction",
+      "laser-line extraction on 1280 x 1024 frames: ours, a memory floor and an OpenCV baseline");
+  auto options = std::make_shared<sensors::ExtractionBenchOptions>();
+  extraction->add_option("--seconds", options->seconds_per_measurement, "seconds per measurement")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 60.0));
+  extraction->add_option("--frames", options->frames, "distinct frames, reused round-robin")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
+  extraction
+      ->add_option("--threads", options->threads, "threads for the scaling run (0: all cores)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
+  extraction->footer(R"(Example:
+  seamtrack bench extraction --json bench.json
+floor_ratio is our time per frame over the floor's (one pass reading every byte);
+speedup_vs_baseline is the OpenCV baseline's time over ours; both single-threaded.)");
+  auto* rendering = bench->add_subcommand(
+      "rendering",
+      "the virtual head: a 15-pose scan set of the small plate, traced, rendered and "
+      "extracted frame by frame");
+  auto render_options = std::make_shared<RenderingOptions>();
+  rendering->add_option("--poses", render_options->poses, "poses (passes)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  rendering->add_option("--profiles", render_options->profiles_per_pose, "profiles per pose")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  rendering->add_option("--mode", render_options->mode, "image or profile")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"image", "profile"}));
+  return [options, extraction, rendering, render_options, &global] {
+    Output out(global.json);
+    if (rendering->parsed()) {
+      out.say("bench rendering: {} poses x {} profiles, {} mode", render_options->poses,
+              render_options->profiles_per_pose, render_options->mode);
+      auto r = bench_rendering(*render_options, out);
+      if (!r) {
+        out.fail(r.error());
+        return out.finish({{"error", r.error().what()}}, exit_code_for(r.error()));
+      }
+      out.say("{} frames in {:.2f} s ({:.0f} frames/s), peak memory {:.0f} MB",
+              (*r)["frames"].get<std::uint64_t>(), (*r)["seconds"].get<double>(),
+              (*r)["frames_per_s"].get<double>(), (*r)["peak_rss_mb"].get<double>());
+      return out.finish(*r, kSuccess);
+    }
+    out.say("bench extraction: {} frames of {}x{}, {:.1f} s per measurement", options->frames,
+            options->width, options->height, options->seconds_per_measurement);
+    auto r = sensors::run_extraction_bench(*options);
+    if (!r) {
+      out.fail(r.error());
+      return out.finish({{"error", r.error().what()}}, exit_code_for(r.error()));
+    }
+    out.say("  ours      {:>9.0f} frames/s  (one core)", r->frames_per_s);
+    out.say("  floor     {:>9.0f} frames/s  (read every byte once)   ratio {:.2f}",
+            r->floor_frames_per_s, r->floor_ratio);
+    out.say(
+        "  baseline  {:>9.0f} frames/s  (OpenCV column max + 3-point Gaussian)   speed-up {:.1f}x",
+        r->baseline_frames_per_s, r->speedup_vs_baseline);
+    out.say("  ours on {} threads {:>9.0f} frames/s  (scaling {:.2f}x)", r->threads,
+            r->threaded_frames_per_s, r->scaling);
+    out.say("  accuracy: rms {:.4f} px (baseline {:.4f} px)", r->rms_error_px,
+            r->baseline_rms_error_px);
+    return out.finish({{"frames_per_s", r->frames_per_s},
+                       {"floor_frames_per_s", r->floor_frames_per_s},
+                       {"baseline_frames_per_s", r->baseline_frames_per_s},
+                       {"floor_ratio", r->floor_ratio},
+                       {"speedup_vs_baseline", r->speedup_vs_baseline},
+                       {"threads", r->threads},
+                       {"threaded_frames_per_s", r->threaded_frames_per_s},
+                       {"scaling", r->scaling},
+                       {"rms_error_px", r->rms_error_px},
+                       {"baseline_rms_error_px", r->baseline_rms_error_px},
+                       {"width", r->width},
+                       {"height", r->height}},
+                      kSuccess);
+  };
+}
+
+}  // namespace seamtrack::cli

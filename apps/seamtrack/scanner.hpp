@@ -1,0 +1,40 @@
+// Scanning: drive the robot along a straight pass while the sensor streams profiles, and give each
+// profile the flange pose at its trigger time (from the robot's pose stream, through a
+// PoseBuffer). Shared by `scan` and, later, `calibrate` and `validate`.
+#pragma once
+
+#include <vector>
+
+#include "cell_session.hpp"
+#include "seamtrack/pose.hpp"
+#include "seamtrack/profile.hpp"
+
+namespace seamtrack::cli {
+
+struct PlannedPass {
+  Pose flange_from, flange_to;  // base frame
+  double speed_mm_s = 30;
+};
+
+// The flange poses that put the sensor frame at `sensor_from` and `sensor_to` (base frame), with
+// `run_up_mm` added at both ends along the travel so the whole pass is at constant speed.
+PlannedPass plan_pass(const Pose& sensor_from, const Pose& sensor_to, const Pose& hand_eye,
+                      double speed_mm_s, double run_up_mm = 2.0);
+
+struct ScannedProfile {
+  Profile profile;
+  Pose flange = Pose::Identity();  // at the trigger time
+};
+
+struct PassScan {
+  std::vector<ScannedProfile> profiles;
+  std::size_t poses = 0;       // pose samples streamed
+  std::size_t unresolved = 0;  // profiles dropped: no pose at their trigger time (a gap)
+};
+
+// Approaches the start at `approach_speed_mm_s`, then scans. Needs a sensor and a robot link with
+// the motion capability.
+Result<PassScan> scan_pass(CellSession& session, const PlannedPass& pass,
+                           double approach_speed_mm_s = 150.0);
+
+}  // namespace seamtrack::cli

@@ -1,0 +1,76 @@
+// What the virtual head's camera sees: the laser fan cast onto the scene from the projector,
+// occluded where the camera cannot see the lit point, projected into the image through the
+// forward camera model with distortion (model::image_point, Newton on the Brown correction), then
+// drawn as an 8-bit stripe with width, speckle and noise. This is a different code path from the
+// measurement (model::sensor_point), so the two check each other.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "seamtrack/model.hpp"
+#include "seamtrack/pose.hpp"
+#include "seamtrack/profile.hpp"
+#include "seamtrack/virtual/world.hpp"
+#include "seamtrack/world/scene.hpp"
+
+namespace seamtrack::virtual_cell {
+
+struct CameraSettings {
+  int width = 1280;
+  int height = 1024;
+  double peak_dn = 200;  // a surface square to the laser at the working distance
+  double background_dn = 8;
+  double stripe_sigma_px = 1.5;  // the stripe's Gaussian width across the line
+  int fan_rays = 1024;           // rays across the fan; edges between surfaces are refined
+  double fan_half_angle_deg = 28;
+
+  [[nodiscard]] Status validate() const;
+};
+
+// The true stripe in one image column: its centre row, or none.
+struct StripeColumn {
+  float v = -1;  // < 0: no stripe in this column
+  float intensity = 0;
+  [[nodiscard]] bool lit() const { return v >= 0; }
+};
+
+class LaserRenderer {
+ public:
+  // `truth` is the true sensor (intrinsics and the laser plane; the hand-eye is not used here).
+  // `settings` must validate.
+  LaserRenderer(std::shared_ptr<const world::Scene> scene, const model::Parameters& truth,
+                const CameraSettings& settings, const NoiseModel& noise, std::uint64_t seed);
+
+  // The stripe per column (settings.width entries) for the sensor frame at `sensor_in_scene`.
+  void trace(const Pose& sensor_in_scene, std::vector<StripeColumn>& columns) const;
+  // The camera frame `frame` of a traced stripe: background, pixel noise and the stripe with its
+  // speckle, row-major width x height bytes.
+  void render(const std::vector<StripeColumn>& columns, std::uint64_t frame,
+              std::vector<std::uint8_t>& image) const;
+  // The profile the extractor would find, without the image: centres with the equivalent noise.
+  void profile(const std::vector<StripeColumn>& columns, std::uint64_t frame,
+               std::vector<ProfilePoint>& points) const;
+
+  [[nodiscard]] const CameraSettings& settings() const { return settings_; }
+
+ private:
+  struct Sample;
+  [[nodiscard]] Sample cast(const Pose& sensor_in_scene, double angle) const;
+  void fill(const Sample& a, const Sample& b, std::vector<StripeColumn>& columns) const;
+
+  std::shared_ptr<const world::Scene> scene_;
+  model::Parameters truth_;
+  CameraSettings settings_;
+  NoiseModel noise_;
+  std::uint64_t seed_;
+  Eigen::Vector3d laser_, camera_;        // in the sensor frame
+  double working_range_mm_;               // laser apex to the working point
+  std::vector<std::uint8_t> noise_pool_;  // background plus noise, rows copied from it per frame
+  static constexpr int kSubpixel = 256;
+  static constexpr int kHalfRows = 6;
+  std::vector<float> stripe_table_;  // integrated Gaussian per subpixel offset, 2*kHalfRows+1 rows
+};
+
+}  // namespace seamtrack::virtual_cell

@@ -1,0 +1,208 @@
+#include "seamtrack/virtual/renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numbers>
+
+#include "random.hpp"
+#include "seamtrack/options.hpp"
+
+namespace seamtrack::virtual_cell {
+
+struct LaserRenderer::Sample {
+  bool valid = false;
+  int surface = -1;
+  double angle = 0;
+  double u = 0, v = 0;
+  double intensity = 0;
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+};
+
+namespace {
+
+constexpr double kRad = std::numbers::pi / 180.0;
+
+// Neighbouring samples whose normals differ by more than this straddle a kink (a cone's apex, a
+// groove's corner): the stripe is not interpolated across it.
+const double kKinkCosine = std::cos(2.0 * kRad);
+
+}  // namespace
+
+Status CameraSettings::validate() const {
+  OptionChecker check("CameraSettings");
+  check.in_range("width", width, 16, 16384);
+  check.in_range("height", height, 16, 16384);
+  check.in_range("peak_dn", peak_dn, 0.0, 10000.0);
+  check.in_range("background_dn", background_dn, 0.0, 255.0);
+  check.in_range("stripe_sigma_px", stripe_sigma_px, 0.3, 2.0);  // 2*kHalfRows+1 rows hold 3 sigma
+  check.in_range("fan_rays", fan_rays, 16, 100000);
+  check.in_range("fan_half_angle_deg", fan_half_angle_deg, 1.0, 80.0);
+  return check.status();
+}
+
+LaserRenderer::LaserRenderer(std::shared_ptr<const world::Scene> scene,
+                             const model::Parameters& truth, const CameraSettings& settings,
+                             const NoiseModel& noise, std::uint64_t seed)
+    : scene_(std::move(scene)),
+      truth_(truth),
+      settings_(settings),
+      noise_(noise),
+      seed_(seed),
+      laser_(model::laser_origin_in_sensor(truth)),
+      camera_(model::camera_centre_in_sensor(truth)),
+      working_range_mm_(laser_.norm()) {
+  // Background and pixel noise come from a pool four frames large; each row of a frame is copied
+  // from a pseudo-random place in it, which is indistinguishable from fresh noise for the
+  // extractor and costs a memcpy.
+  const std::size_t pool = std::size_t(4) * settings_.width * settings_.height;
+  noise_pool_.resize(pool);
+  for (std::size_t i = 0; i < pool; ++i) {
+    const double value =
+        settings_.background_dn + noise_.image_noise_dn * normal(hash(seed_, 0xb9, i));
+    noise_pool_[i] = static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
+  }
+  // The stripe's pixel values: the Gaussian integrated over each pixel's rows, scaled so that a
+  // centred stripe's peak pixel is about 1.
+  const double sigma = settings_.stripe_sigma_px;
+  const double scale = sigma * std::sqrt(2 * std::numbers::pi);
+  const int rows = 2 * kHalfRows + 1;
+  stripe_table_.resize(std::size_t(kSubpixel) * rows);
+  for (int s = 0; s < kSubpixel; ++s) {
+    const double offset = double(s) / kSubpixel;  // centre = row + offset
+    for (int k = 0; k < rows; ++k) {
+      const double d = (k - kHalfRows) - offset;
+      const double area = 0.5 * (std::erf((d + 0.5) / (sigma * std::sqrt(2.0))) -
+                                 std::erf((d - 0.5) / (sigma * std::sqrt(2.0))));
+      stripe_table_[std::size_t(s) * rows + k] = static_cast<float>(scale * area);
+    }
+  }
+}
+
+LaserRenderer::Sample LaserRenderer::cast(const Pose& sensor_in_scene, double angle) const {
+  Sample s;
+  s.angle = angle;
+  const Eigen::Vector3d direction_s(0, std::sin(angle), std::cos(angle));  // in the plane X_S = 0
+  const world::Ray ray{sensor_in_scene * laser_, sensor_in_scene.linear() * direction_s};
+  const auto hit = scene_->intersect(ray, 1.0, 2000.0);
+  if (!hit) return s;
+  // The camera must see the lit point.
+  const Eigen::Vector3d camera = sensor_in_scene * camera_;
+  const Eigen::Vector3d to_camera = camera - hit->point;
+  const double distance = to_camera.norm();
+  const Eigen::Vector3d view = to_camera / distance;
+  if (hit->normal.dot(view) <= 0) return s;
+  if (scene_->intersect({hit->point, view}, 1e-3, distance - 1e-3)) return s;
+  const auto pixel = model::image_point(truth_, sensor_in_scene.inverse() * hit->point);
+  if (!pixel) return s;
+  s.u = pixel->x();
+  s.v = pixel->y();
+  if (s.u < -1 || s.u > settings_.width || s.v < 0 || s.v > settings_.height - 1) return s;
+  // Lambertian: irradiance by the incidence cosine, and a line laser spreads its power linearly
+  // with distance.
+  const double incidence = std::max(0.0, hit->normal.dot(-ray.direction));
+  s.intensity = settings_.peak_dn * incidence * working_range_mm_ / std::max(hit->t, 1.0);
+  s.surface = hit->surface;
+  s.normal = hit->normal;
+  s.valid = true;
+  return s;
+}
+
+void LaserRenderer::fill(const Sample& a, const Sample& b,
+                         std::vector<StripeColumn>& columns) const {
+  const double lo = std::min(a.u, b.u), hi = std::max(a.u, b.u);
+  const int first = std::max(0, static_cast<int>(std::ceil(lo)));
+  const int last = std::min(settings_.width - 1, static_cast<int>(std::floor(hi)));
+  for (int u = first; u <= last; ++u) {
+    const double s = hi > lo ? (u - a.u) / (b.u - a.u) : 0.0;
+    const double intensity = a.intensity + s * (b.intensity - a.intensity);
+    StripeColumn& c = columns[u];
+    // Where two pieces of surface map to one column, the brighter stripe is what the camera
+    // records most strongly; keep it.
+    if (c.lit() && c.intensity >= intensity) continue;
+    c.v = static_cast<float>(a.v + s * (b.v - a.v));
+    c.intensity = static_cast<float>(intensity);
+  }
+}
+
+void LaserRenderer::trace(const Pose& sensor_in_scene, std::vector<StripeColumn>& columns) const {
+  columns.assign(settings_.width, StripeColumn{});
+  const double half = settings_.fan_half_angle_deg * kRad;
+  const int n = settings_.fan_rays;
+  auto angle_of = [&](int k) { return -half + 2 * half * k / (n - 1); };
+  Sample previous = cast(sensor_in_scene, angle_of(0));
+  for (int k = 1; k < n; ++k) {
+    const Sample next = cast(sensor_in_scene, angle_of(k));
+    // One smooth piece of surface: same surface, no jump in the image, no kink.
+    auto same_piece = [](const Sample& x, const Sample& y) {
+      return x.valid && y.valid && x.surface == y.surface && std::abs(x.u - y.u) < 4.0 &&
+             std::abs(x.v - y.v) < 4.0 && x.normal.dot(y.normal) > kKinkCosine;
+    };
+    if (same_piece(previous, next)) {
+      fill(previous, next, columns);
+    } else if (previous.valid || next.valid) {
+      // An edge between them: bisect to the last sample on each piece, so that the stripe runs up
+      // to within a few thousandths of a pixel of every edge.
+      Sample left = previous, right = next;
+      Sample inner_left = previous, inner_right = next;
+      for (int i = 0; i < 12; ++i) {
+        const Sample mid = cast(sensor_in_scene, 0.5 * (left.angle + right.angle));
+        if (same_piece(previous, mid)) {
+          inner_left = left = mid;
+        } else {
+          if (same_piece(mid, next)) inner_right = mid;
+          right = mid;
+        }
+      }
+      if (previous.valid) fill(previous, inner_left, columns);
+      if (next.valid && same_piece(inner_right, next)) fill(inner_right, next, columns);
+    }
+    previous = next;
+  }
+}
+
+void LaserRenderer::render(const std::vector<StripeColumn>& columns, std::uint64_t frame,
+                           std::vector<std::uint8_t>& image) const {
+  const int width = settings_.width, height = settings_.height;
+  image.resize(std::size_t(width) * height);
+  const std::size_t span = noise_pool_.size() - std::size_t(width);
+  for (int r = 0; r < height; ++r) {
+    const std::size_t from = noise_.image_noise_dn > 0 ? hash(seed_, frame, r) % span : 0;
+    std::memcpy(image.data() + std::size_t(r) * width, noise_pool_.data() + from, width);
+  }
+  const int rows = 2 * kHalfRows + 1;
+  for (int u = 0; u < width; ++u) {
+    const StripeColumn& c = columns[u];
+    if (!c.lit()) continue;
+    const std::uint64_t h = hash(seed_, frame, 0x5ec1e000ULL + u);
+    const double amplitude = c.intensity * std::max(0.0, 1 + noise_.speckle_intensity * normal(h));
+    const double centre = c.v + noise_.speckle_centre_px * normal(mix(h ^ 0xce47));
+    // The centre to the nearest 1/256 px: row `base` plus `sub` 256ths.
+    const long q = std::lround(centre * kSubpixel);
+    const long base = q >= 0 ? q / kSubpixel : -((-q + kSubpixel - 1) / kSubpixel);
+    const int sub = static_cast<int>(q - base * kSubpixel);
+    const int row0 = static_cast<int>(base) - kHalfRows;
+    const float* table = stripe_table_.data() + std::size_t(sub) * rows;
+    for (int k = 0; k < rows; ++k) {
+      const int r = row0 + k;
+      if (r < 0 || r >= height) continue;
+      std::uint8_t& px = image[std::size_t(r) * width + u];
+      px = static_cast<std::uint8_t>(std::min(255L, std::lround(px + amplitude * table[k])));
+    }
+  }
+}
+
+void LaserRenderer::profile(const std::vector<StripeColumn>& columns, std::uint64_t frame,
+                            std::vector<ProfilePoint>& points) const {
+  points.clear();
+  const float fwhm = static_cast<float>(2.3548 * settings_.stripe_sigma_px);
+  for (int u = 0; u < settings_.width; ++u) {
+    const StripeColumn& c = columns[u];
+    if (!c.lit()) continue;
+    const double v =
+        c.v + noise_.profile_mode_centre_px * normal(hash(seed_, frame, 0x9f0f1e00ULL + u));
+    points.push_back({double(u), v, c.intensity, fwhm});
+  }
+}
+
+}  // namespace seamtrack::virtual_cell

@@ -1,0 +1,141 @@
+// The renderer against the measurement model: two independent code paths (ray casting plus the
+// Newton inverse, against undistortion plus triangulation) must agree on the true sensor.
+#include "seamtrack/virtual/renderer.hpp"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "line_extraction.hpp"
+
+namespace seamtrack::virtual_cell {
+namespace {
+
+struct View {
+  std::shared_ptr<World> world;
+  Pose sensor_in_scene;
+};
+
+View view_of(const std::string& scene, const NoiseModel& noise, double along = 0.5) {
+  WorldConfig config;
+  config.scene = scene;
+  config.noise = noise;
+  config.seed = 11;
+  auto world = World::create(config);
+  EXPECT_TRUE(world.ok()) << world.error().what();
+  const auto& pass = (*world)->scene().scan_passes().front();
+  return {*world, sensor_pose_on_pass(pass, along)};
+}
+
+// Distance of the points measured from `points` to the scene, through the true model.
+std::vector<double> surface_distances(const View& s, const std::vector<ProfilePoint>& points) {
+  std::vector<double> d;
+  for (const ProfilePoint& p : points) {
+    const Eigen::Vector3d sensor = model::sensor_point(s.world->true_sensor().data(), p.u, p.v);
+    d.push_back(s.world->scene().distance(s.sensor_in_scene * sensor));
+  }
+  return d;
+}
+
+double rms(const std::vector<double>& d) {
+  double sum = 0;
+  for (double x : d) sum += x * x;
+  return d.empty() ? 0 : std::sqrt(sum / double(d.size()));
+}
+
+TEST(LaserRenderer, TracedStripeLiesOnTheSurfaceThroughTheMeasurementModel) {
+  for (const char* scene : {"cone-plate-small", "cone-plate-large", "lap-joint", "v-groove-pipe"}) {
+    const View s = view_of(scene, NoiseModel::none());
+    LaserRenderer renderer(s.world->shared_scene(), s.world->true_sensor(), {}, s.world->noise(),
+                           1);
+    std::vector<StripeColumn> columns;
+    renderer.trace(s.sensor_in_scene, columns);
+    std::vector<ProfilePoint> points;
+    renderer.profile(columns, 0, points);
+    ASSERT_GT(points.size(), 600u) << scene;
+    const auto d = surface_distances(s, points);
+    std::printf("%s: %zu columns lit, trace rms %.2e mm, max %.2e mm\n", scene, points.size(),
+                rms(d), *std::max_element(d.begin(), d.end()));
+    EXPECT_LT(rms(d), 1e-5) << scene;  // 10 nm: float storage of the centre, not geometry
+  }
+}
+
+TEST(LaserRenderer, RenderedFramesMeasureTheSurfaceWithinFiveMicrometres) {
+  const View s = view_of("cone-plate-small", NoiseModel::none());
+  LaserRenderer renderer(s.world->shared_scene(), s.world->true_sensor(), {}, s.world->noise(), 1);
+  std::vector<StripeColumn> columns;
+  renderer.trace(s.sensor_in_scene, columns);
+  std::vector<std::uint8_t> image;
+  renderer.render(columns, 0, image);
+  const auto points = sensors::LineExtractor().extract({image.data(), 1280, 1024, 1280});
+  ASSERT_GT(points.size(), 600u);
+  const auto d = surface_distances(s, points);
+  std::printf("image mode, noise none: %zu points, rms %.4f mm\n", points.size(), rms(d));
+  EXPECT_LT(rms(d), 0.005);
+}
+
+TEST(LaserRenderer, SameSeedSameBytesAndFramesDiffer) {
+  const View s = view_of("cone-plate-small", NoiseModel::paper());
+  LaserRenderer a(s.world->shared_scene(), s.world->true_sensor(), {}, s.world->noise(), 5);
+  LaserRenderer b(s.world->shared_scene(), s.world->true_sensor(), {}, s.world->noise(), 5);
+  std::vector<StripeColumn> columns;
+  a.trace(s.sensor_in_scene, columns);
+  std::vector<std::uint8_t> first, second, third;
+  a.render(columns, 3, first);
+  b.render(columns, 3, second);
+  a.render(columns, 4, third);
+  EXPECT_EQ(first, second);
+  EXPECT_NE(first, third);
+}
+
+TEST(LaserRenderer, PaperNoiseStaysNearTheSurface) {
+  const View s = view_of("cone-plate-small", NoiseModel::paper());
+  LaserRenderer renderer(s.world->shared_scene(), s.world->true_sensor(), {}, s.world->noise(), 1);
+  std::vector<StripeColumn> columns;
+  renderer.trace(s.sensor_in_scene, columns);
+  std::vector<std::uint8_t> image;
+  renderer.render(columns, 0, image);
+  const auto points = sensors::LineExtractor().extract({image.data(), 1280, 1024, 1280});
+  const auto d = surface_distances(s, points);
+  // About 0.05 px of speckle and the extraction noise, at 0.25 mm of depth per pixel.
+  std::printf("image mode, noise paper: %zu points, rms %.4f mm\n", points.size(), rms(d));
+  EXPECT_GT(rms(d), 0.003);
+  EXPECT_LT(rms(d), 0.05);
+}
+
+TEST(LaserRenderer, NothingInViewGivesABlankFrame) {
+  View s = view_of("cone-plate-small", NoiseModel::none());
+  s.sensor_in_scene.translation().z() += 5000;  // far above the plate: out of range
+  LaserRenderer renderer(s.world->shared_scene(), s.world->true_sensor(), {}, s.world->noise(), 1);
+  std::vector<StripeColumn> columns;
+  renderer.trace(s.sensor_in_scene, columns);
+  EXPECT_TRUE(std::none_of(columns.begin(), columns.end(), [](auto& c) { return c.lit(); }));
+}
+
+TEST(CameraSettings, DefaultsAreValidAndBadValuesNamed) {
+  EXPECT_TRUE(CameraSettings{}.validate().ok());
+  CameraSettings bad;
+  bad.stripe_sigma_px = 5;
+  const Status s = bad.validate();
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().what().find("stripe_sigma_px"), std::string::npos);
+}
+
+TEST(PerturbedSensor, StaysWithinTheTolerancesAndDependsOnTheSeed) {
+  const model::Parameters nominal = virtual_head_datasheet();
+  const model::Parameters a = perturbed_sensor(nominal, 1), b = perturbed_sensor(nominal, 2);
+  EXPECT_NE(a, b);
+  EXPECT_EQ(a, perturbed_sensor(nominal, 1));
+  using namespace model;
+  EXPECT_LE(std::abs(a[cu_px] - 640), 20);
+  EXPECT_LE(std::abs(a[l_mm] / 55 - 1), 0.02);
+  EXPECT_LE(std::abs(a[alpha_deg] - 20), 1);
+  EXPECT_LE(std::abs(a[theta_deg]), 0.5);
+  EXPECT_NE(a[theta_deg], 0);
+  EXPECT_LE(std::abs(a[hand_eye_x_mm]), 2);
+  EXPECT_LE(std::abs(a[hand_eye_rz_deg]), 1);
+  EXPECT_EQ(a[du_mm], nominal[du_mm]);
+}
+
+}  // namespace
+}  // namespace seamtrack::virtual_cell

@@ -1,0 +1,2 @@
+seamtrack_add_plugin(simulated-profilometer SOURCES simulated_profilometer.cpp)
+target_link_libraries(simulated-profilometer PRIVATE seamtrack-virtual line-extraction)

@@ -1,0 +1,144 @@
+// simulated-profilometer: the laser profilometer of the virtual cell. Each frame is due one frame
+// period after the last on the world's clock; it is rendered from the true flange pose at that
+// time (published by the simulated robot) and the true sensor, then goes through the same line
+// extraction as a real head (image mode), or skips the image (profile mode).
+#include <memory>
+#include <mutex>
+
+#include "line_extraction.hpp"
+#include "seamtrack/sdk.hpp"
+#include "seamtrack/virtual/renderer.hpp"
+#include "seamtrack/virtual/world.hpp"
+
+namespace {
+
+using namespace seamtrack;
+using virtual_cell::CameraSettings;
+using virtual_cell::World;
+
+constexpr CameraSettings kCamera{};
+
+constexpr ParamSpec kParams[] = {
+    param::string("mode", "image", "image|profile",
+                  "image: render 8-bit frames and extract the line; profile: skip the image and "
+                  "emit the stripe centres with equivalent noise (for large studies)"),
+    param::number("frame_rate_hz", "Hz", 210.0, {1.0, 10000.0}, "frames per second"),
+    param::integer("width", "px", kCamera.width, {16, 16384}, "image width"),
+    param::integer("height", "px", kCamera.height, {16, 16384}, "image height"),
+    param::number("peak_dn", "DN", kCamera.peak_dn, {0.0, 10000.0},
+                  "stripe peak on a surface square to the laser at the working distance "
+                  "(above 255 saturates)"),
+    param::number("background_dn", "DN", kCamera.background_dn, {0.0, 255.0},
+                  "dark level of the image"),
+    param::number("stripe_sigma_px", "px", kCamera.stripe_sigma_px, {0.3, 2.0},
+                  "Gaussian width of the stripe across the line"),
+    param::integer("fan_rays", "", kCamera.fan_rays, {16, 100000},
+                   "rays cast across the laser fan per frame (edges are refined)"),
+};
+
+class SimulatedProfilometer final : public Sensor, public SensorModel {
+ public:
+  Status on_configure(const ParamSet& params) override {
+    auto mode = params.get_string("mode");
+    auto rate = params.get_number("frame_rate_hz");
+    auto width = params.get_integer("width");
+    auto height = params.get_integer("height");
+    auto peak = params.get_number("peak_dn");
+    auto background = params.get_number("background_dn");
+    auto sigma = params.get_number("stripe_sigma_px");
+    auto rays = params.get_integer("fan_rays");
+    if (Status s = first_error(mode, rate, width, height, peak, background, sigma, rays); !s)
+      return s;
+    CameraSettings camera;
+    camera.width = static_cast<int>(*width);
+    camera.height = static_cast<int>(*height);
+    camera.peak_dn = *peak;
+    camera.background_dn = *background;
+    camera.stripe_sigma_px = *sigma;
+    camera.fan_rays = static_cast<int>(*rays);
+    if (Status s = camera.validate(); !s) return s;
+
+    world_ = virtual_cell::current_world();
+    if (!world_) {
+      // Alone (the conformance kit, a bench): a world of its own, staring at the default scene.
+      auto own = World::create(virtual_cell::WorldConfig{});
+      if (!own) return own.error();
+      world_ = *own;
+      log().info("no world configured: looking at '{}' from a fixed pose", world_->scene().name());
+    }
+    image_mode_ = *mode == "image";
+    period_ = Duration(static_cast<std::int64_t>(1e9 / *rate));
+    camera_ = camera;
+    renderer_ = std::make_unique<virtual_cell::LaserRenderer>(
+        world_->shared_scene(), world_->true_sensor(), camera, world_->noise(),
+        world_->stream_seed("profilometer"));
+    next_due_ = world_->clock().now();
+    frame_ = 0;
+    log().info("{} mode, {}x{} px at {} Hz, scene '{}', noise {}", *mode, camera.width,
+               camera.height, *rate, world_->scene().name(), world_->config().noise_name);
+    return {};
+  }
+  Status on_cleanup() override {
+    renderer_.reset();
+    world_.reset();
+    return {};
+  }
+
+  Result<Profile> next_profile(Duration /*timeout*/) override {
+    // Simulated time: the frame is due now or later; waiting for it costs no real time.
+    next_due_ = std::max(next_due_ + period_, world_->clock().now());
+    world_->clock().advance_to(next_due_);
+    Profile profile;
+    profile.trigger_time = next_due_;
+    profile.frame_id = frame_++;
+    const Pose sensor_in_scene = world_->scene_pose().inverse() * flange_at(next_due_) *
+                                 model::hand_eye_pose(world_->true_sensor());
+    renderer_->trace(sensor_in_scene, columns_);
+    if (image_mode_) {
+      renderer_->render(columns_, profile.frame_id, image_);
+      profile.points =
+          extractor_.extract({image_.data(), camera_.width, camera_.height, camera_.width});
+    } else {
+      renderer_->profile(columns_, profile.frame_id, profile.points);
+    }
+    return profile;
+  }
+
+  [[nodiscard]] model::Parameters nominal_parameters() const override {
+    return virtual_cell::virtual_head_datasheet();
+  }
+  [[nodiscard]] int image_width() const override { return camera_.width; }
+  [[nodiscard]] int image_height() const override { return camera_.height; }
+
+  void* query_capability(std::string_view id) noexcept override {
+    return provide_capabilities<SensorModel>(this, id);
+  }
+
+ private:
+  // The true flange pose; without a simulated robot, one that puts the working point on the
+  // start of the scene's first scan pass.
+  Pose flange_at(Timestamp t) const {
+    if (auto pose = world_->true_flange_at(t)) return *pose;
+    return world_->scene_pose() *
+           virtual_cell::sensor_pose_on_pass(world_->scene().scan_passes().front()) *
+           model::hand_eye_pose(world_->true_sensor()).inverse();
+  }
+
+  std::shared_ptr<World> world_;
+  std::unique_ptr<virtual_cell::LaserRenderer> renderer_;
+  sensors::LineExtractor extractor_;
+  CameraSettings camera_;
+  bool image_mode_ = true;
+  Duration period_{};
+  Timestamp next_due_;
+  std::uint64_t frame_ = 0;
+  std::vector<virtual_cell::StripeColumn> columns_;
+  std::vector<std::uint8_t> image_;
+};
+
+}  // namespace
+
+SEAMTRACK_PLUGIN(SimulatedProfilometer, "simulated-profilometer", "0.1.0", "seamtrack",
+                 "virtual-cell laser profilometer: ray-cast laser fan, rendered 8-bit frames, "
+                 "line extraction",
+                 kParams)
