@@ -52,10 +52,17 @@ LaserRenderer::LaserRenderer(std::shared_ptr<const world::Scene> scene,
       laser_(model::laser_origin_in_sensor(truth)),
       camera_(model::camera_centre_in_sensor(truth)),
       working_range_mm_(laser_.norm()) {
-  // Background and pixel noise come from a pool four frames large; each row of a frame is copied
+  sensor_to_camera_.linear() = model::sensor_axes_in_camera(truth_.data());
+  sensor_to_camera_.translation() = model::sensor_origin_in_camera(truth_.data());
+  const double half = settings_.fan_half_angle_deg * kRad;
+  for (int k = 0; k < settings_.fan_rays; ++k) {
+    const double angle = -half + 2 * half * k / (settings_.fan_rays - 1);
+    fan_.emplace_back(std::sin(angle), std::cos(angle));
+  }
+  // Background and pixel noise come from a pool two frames large; each row of a frame is copied
   // from a pseudo-random place in it, which is indistinguishable from fresh noise for the
   // extractor and costs a memcpy.
-  const std::size_t pool = std::size_t(4) * settings_.width * settings_.height;
+  const std::size_t pool = std::size_t(2) * settings_.width * settings_.height;
   noise_pool_.resize(pool);
   for (std::size_t i = 0; i < pool; ++i) {
     const double value =
@@ -80,9 +87,14 @@ LaserRenderer::LaserRenderer(std::shared_ptr<const world::Scene> scene,
 }
 
 LaserRenderer::Sample LaserRenderer::cast(const Pose& sensor_in_scene, double angle) const {
+  return cast(sensor_in_scene, angle, std::sin(angle), std::cos(angle));
+}
+
+LaserRenderer::Sample LaserRenderer::cast(const Pose& sensor_in_scene, double angle,
+                                          double sin_angle, double cos_angle) const {
   Sample s;
   s.angle = angle;
-  const Eigen::Vector3d direction_s(0, std::sin(angle), std::cos(angle));  // in the plane X_S = 0
+  const Eigen::Vector3d direction_s(0, sin_angle, cos_angle);  // in the plane X_S = 0
   const world::Ray ray{sensor_in_scene * laser_, sensor_in_scene.linear() * direction_s};
   const auto hit = scene_->intersect(ray, 1.0, 2000.0);
   if (!hit) return s;
@@ -93,7 +105,11 @@ LaserRenderer::Sample LaserRenderer::cast(const Pose& sensor_in_scene, double an
   const Eigen::Vector3d view = to_camera / distance;
   if (hit->normal.dot(view) <= 0) return s;
   if (scene_->intersect({hit->point, view}, 1e-3, distance - 1e-3)) return s;
-  const auto pixel = model::image_point(truth_, sensor_in_scene.inverse() * hit->point);
+  // model::image_point, with the sensor-to-camera transform computed once.
+  const auto undistorted = model::undistorted_pixel(
+      truth_, sensor_to_camera_ * (sensor_in_scene.inverse() * hit->point));
+  if (!undistorted) return s;
+  const auto pixel = model::image_from_undistorted(truth_, *undistorted);
   if (!pixel) return s;
   s.u = pixel->x();
   s.v = pixel->y();
@@ -129,10 +145,12 @@ void LaserRenderer::trace(const Pose& sensor_in_scene, std::vector<StripeColumn>
   columns.assign(settings_.width, StripeColumn{});
   const double half = settings_.fan_half_angle_deg * kRad;
   const int n = settings_.fan_rays;
-  auto angle_of = [&](int k) { return -half + 2 * half * k / (n - 1); };
-  Sample previous = cast(sensor_in_scene, angle_of(0));
+  auto ray = [&](int k) {
+    return cast(sensor_in_scene, -half + 2 * half * k / (n - 1), fan_[k].x(), fan_[k].y());
+  };
+  Sample previous = ray(0);
   for (int k = 1; k < n; ++k) {
-    const Sample next = cast(sensor_in_scene, angle_of(k));
+    const Sample next = ray(k);
     // One smooth piece of surface: same surface, no jump in the image, no kink.
     auto same_piece = [](const Sample& x, const Sample& y) {
       return x.valid && y.valid && x.surface == y.surface && std::abs(x.u - y.u) < 4.0 &&
@@ -142,10 +160,10 @@ void LaserRenderer::trace(const Pose& sensor_in_scene, std::vector<StripeColumn>
       fill(previous, next, columns);
     } else if (previous.valid || next.valid) {
       // An edge between them: bisect to the last sample on each piece, so that the stripe runs up
-      // to within a few thousandths of a pixel of every edge.
+      // to within 1/256 of the ray spacing (a few thousandths of a pixel) of every edge.
       Sample left = previous, right = next;
       Sample inner_left = previous, inner_right = next;
-      for (int i = 0; i < 12; ++i) {
+      for (int i = 0; i < 8; ++i) {
         const Sample mid = cast(sensor_in_scene, 0.5 * (left.angle + right.angle));
         if (same_piece(previous, mid)) {
           inner_left = left = mid;
@@ -187,7 +205,7 @@ void LaserRenderer::render(const std::vector<StripeColumn>& columns, std::uint64
       const int r = row0 + k;
       if (r < 0 || r >= height) continue;
       std::uint8_t& px = image[std::size_t(r) * width + u];
-      px = static_cast<std::uint8_t>(std::min(255L, std::lround(px + amplitude * table[k])));
+      px = static_cast<std::uint8_t>(std::min(255.0, px + amplitude * table[k] + 0.5));
     }
   }
 }

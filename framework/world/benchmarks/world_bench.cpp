@@ -45,6 +45,36 @@ void intersect_scene(benchmark::State& state, const char* name) {
       static_cast<double>(hits) / static_cast<double>(state.iterations());
 }
 
+// The camera's occlusion test: from each lit point toward a camera 55 mm along the pass from the
+// laser, as the renderer casts it (t from 1e-3 to just short of the camera).
+void shadow_scene(benchmark::State& state, const char* name) {
+  auto scene = load_scene(name);
+  if (!scene) {
+    state.SkipWithError(scene.error().what().c_str());
+    return;
+  }
+  struct Shadow {
+    Ray ray;
+    double t_max;
+  };
+  std::vector<Shadow> shadows;
+  const auto& passes = (*scene)->scan_passes();
+  for (const Ray& ray : laser_rays(**scene, 1 << 14)) {
+    const auto hit = (*scene)->intersect(ray, 1.0, 2000.0);
+    if (!hit) continue;
+    const ScanPass& pass = passes[shadows.size() % passes.size()];
+    const Eigen::Vector3d camera = ray.origin + 55 * (pass.to - pass.from).normalized();
+    const Eigen::Vector3d view = camera - hit->point;
+    shadows.push_back({Ray{hit->point, view.normalized()}, view.norm() - 1e-3});
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const Shadow& s = shadows[i++ % shadows.size()];
+    benchmark::DoNotOptimize((*scene)->intersect(s.ray, 1e-3, s.t_max));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
 void distance_scene(benchmark::State& state, const char* name) {
   auto scene = load_scene(name);
   if (!scene) {
@@ -63,6 +93,9 @@ BENCHMARK_CAPTURE(intersect_scene, cone_plate_small, "cone-plate-small");
 BENCHMARK_CAPTURE(intersect_scene, cone_plate_large, "cone-plate-large");
 BENCHMARK_CAPTURE(intersect_scene, lap_joint, "lap-joint");
 BENCHMARK_CAPTURE(intersect_scene, v_groove_pipe, "v-groove-pipe");
+BENCHMARK_CAPTURE(shadow_scene, cone_plate_small, "cone-plate-small");
+BENCHMARK_CAPTURE(shadow_scene, lap_joint, "lap-joint");
+BENCHMARK_CAPTURE(shadow_scene, v_groove_pipe, "v-groove-pipe");
 BENCHMARK_CAPTURE(distance_scene, cone_plate_small, "cone-plate-small");
 BENCHMARK_CAPTURE(distance_scene, lap_joint, "lap-joint");
 BENCHMARK_CAPTURE(distance_scene, v_groove_pipe, "v-groove-pipe");

@@ -57,6 +57,8 @@ class LaserRenderer {
 
  private:
   struct Sample;
+  [[nodiscard]] Sample cast(const Pose& sensor_in_scene, double angle, double sin_angle,
+                            double cos_angle) const;
   [[nodiscard]] Sample cast(const Pose& sensor_in_scene, double angle) const;
   void fill(const Sample& a, const Sample& b, std::vector<StripeColumn>& columns) const;
 
@@ -65,8 +67,10 @@ class LaserRenderer {
   CameraSettings settings_;
   NoiseModel noise_;
   std::uint64_t seed_;
-  Eigen::Vector3d laser_, camera_;        // in the sensor frame
-  double working_range_mm_;               // laser apex to the working point
+  Eigen::Vector3d laser_, camera_;            // in the sensor frame
+  Pose sensor_to_camera_ = Pose::Identity();  // maps sensor-frame points to the camera frame
+  std::vector<Eigen::Vector2d> fan_;          // (sin, cos) of each ray's angle
+  double working_range_mm_;                   // laser apex to the working point
   std::vector<std::uint8_t> noise_pool_;  // background plus noise, rows copied from it per frame
   static constexpr int kSubpixel = 256;
   static constexpr int kHalfRows = 6;
