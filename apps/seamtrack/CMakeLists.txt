@@ -6,6 +6,7 @@ add_executable(seamtrack
   command_demo.cpp
   command_plugins.cpp
   command_scan.cpp
+  scan_job.cpp
   cell_session.cpp
   point_cloud.cpp
   scanner.cpp

@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "manifest_report.hpp"
 #include "output.hpp"
+#include "scan_job.hpp"
 #include "seamtrack/host/cell.hpp"
 #include "svg_chart.hpp"
 
@@ -171,12 +172,12 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
     Output out(global.json);
     const fs::path manifest =
         options->manifest.empty() ? default_manifest() : fs::path(options->manifest);
-    out.say("[1/4] checking {}", manifest.string());
+    out.say("[1/5] checking {}", manifest.string());
     OpenedCell opened = open_cell(manifest, out);
     json result{{"manifest", opened.report}};
     if (!opened.session) return out.finish(result, opened.exit_code);
     const std::unique_ptr<host::Cell>& cell = opened.session->cell;
-    out.say("[2/4] cell `{}`: {} component{} configured and active", cell->name(),
+    out.say("[2/5] cell `{}`: {} component{} configured and active", cell->name(),
             cell->instances().size(), cell->instances().size() == 1 ? "" : "s");
     std::error_code ec;
     fs::create_directories(options->out, ec);
@@ -185,10 +186,9 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
                "choose a writable --out DIR");
       return out.finish(result, kRuntimeFailure);
     }
-    out.say("[3/4] robot `{}`: square path, {:.0f} mm sides", cell->robot().id(), options->side_mm);
+    out.say("[3/5] robot `{}`: square path, {:.0f} mm sides", cell->robot().id(), options->side_mm);
     auto stats = drive_square(cell->robot(), *opened.session->clock, options->side_mm,
                               options->speed_mm_s, out);
-    (void)cell->deactivate();
     if (!stats) {
       out.fail(stats.error(), "check the robot link; `seamtrack check` validates the manifest");
       return out.finish(result, kRuntimeFailure);
@@ -200,11 +200,28 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
              {"final_error_mm", stats->final_error_mm}};
     result["robot_run"] = run;
     out.say(
-        "[4/4] {} poses in {:.2f} s (every {:.1f} ms); max deviation from the path {:.3f} mm, "
+        "      {} poses in {:.2f} s (every {:.1f} ms); max deviation from the path {:.3f} mm, "
         "final error {:.3f} mm",
         stats->samples.size(), stats->duration_s, stats->mean_interval_ms,
         stats->max_path_deviation_mm, stats->final_error_mm);
     const fs::path dir(options->out);
+    // The scene with the head's datasheet: what an uncalibrated head measures.
+    std::string scanned = "";
+    if (opened.session->world && cell->sensor()) {
+      out.say("[4/5] sensor `{}`: scanning the scene with the datasheet (not yet calibrated)",
+              cell->sensor()->id());
+      auto nominal = choose_calibration("nominal", *opened.session);
+      auto scan = nominal ? scan_scene(*opened.session, *nominal, "nominal", dir / "scan", out)
+                          : Result<json>(nominal.error());
+      if (!scan) {
+        out.fail(scan.error());
+        return out.finish(result, kRuntimeFailure);
+      }
+      result["scan"] = *scan;
+      scanned = ", scan/ (points.ply, depth images)";
+    }
+    (void)cell->deactivate();
+    out.say("[5/5] writing the report");
     for (const auto& [name, text] :
          {std::pair{"summary.json", json_text(result)}, std::pair{"poses.csv", poses_csv(*stats)},
           std::pair{"path.svg", path_svg(*stats)}})
@@ -212,7 +229,7 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
         out.fail(s.error());
         return out.finish(result, kRuntimeFailure);
       }
-    out.say("report: {} (summary.json, poses.csv, path.svg)", options->out);
+    out.say("report: {} (summary.json, poses.csv, path.svg{})", options->out, scanned);
     result["report_dir"] = options->out;
     return out.finish(result, kSuccess);
   };

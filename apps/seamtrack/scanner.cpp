@@ -72,7 +72,12 @@ Result<PassScan> scan_pass(CellSession& session, const PlannedPass& pass,
     (void)buffer.push(*pose);  // a sample not newer than the last is dropped, never reordered
     return {};
   };
-  if (Status s = sample(); !s) return s.error();
+  // Two samples at rest before the move, so that the first trigger has a sample on each side
+  // whatever the robot clock's offset.
+  for (int i = 0; i < 2; ++i) {
+    if (Status s = sample(); !s) return s.error();
+    clock.sleep_for(std::chrono::milliseconds(20));
+  }
   if (Status s = robot.move_linear(pass.flange_to, pass.speed_mm_s); !s) return s.error();
   const double length_mm = translation_distance_mm(pass.flange_from, pass.flange_to);
   const Timestamp deadline = clock.now() + seconds(2 * length_mm / pass.speed_mm_s + 5);
