@@ -64,6 +64,8 @@ Result<json> scan_scene(CellSession& session, const model::Parameters& p,
   if (ec) return make_error(ErrorCode::io, "cannot create the folder: " + ec.message(), out_dir);
   const Pose hand_eye = model::hand_eye_pose(p);
   const Pose scene_pose = session.world->scene_pose();
+  const Pose scene_from_base = scene_pose.inverse();
+  const model::Triangulator model(p);
   const world::Scene& scene = session.world->scene();
   const auto& passes = scene.scan_passes();
   const int width = session.cell->sensor()->capability<SensorModel>()
@@ -90,11 +92,10 @@ Result<json> scan_scene(CellSession& session, const model::Parameters& p,
     for (const ScannedProfile& s : scanned->profiles) {
       std::vector<float>& row = depth.emplace_back(width, NAN);
       for (const ProfilePoint& point : s.profile.points) {
-        const Eigen::Vector3d sensor = model::sensor_point(p.data(), point.u, point.v);
-        const Eigen::Vector3d base = model::base_point(p.data(), s.flange, sensor);
-        cloud.push_back({model::inverse_transform_point(p.data() + model::kUserFrameOffset, base),
-                         point.intensity, static_cast<std::uint16_t>(i)});
-        errors.push_back(scene.distance(scene_pose.inverse() * base));
+        const Eigen::Vector3d sensor = model.sensor_point(point.u, point.v);
+        const Eigen::Vector3d base = model.base_point(s.flange, sensor);
+        cloud.push_back({model.user_point(base), point.intensity, static_cast<std::uint16_t>(i)});
+        errors.push_back(scene.distance(scene_from_base * base));
         const int column = static_cast<int>(std::lround(point.u));
         if (column >= 0 && column < width) row[column] = static_cast<float>(sensor.z());
         ++points;

@@ -137,6 +137,22 @@ TEST(Model, LaserAndCameraPositionsInTheSensorFrame) {
   EXPECT_NEAR((camera_centre_in_sensor(p) - camera).norm(), 0, 1e-9);
 }
 
+TEST(Model, TriangulatorAgreesWithTheTemplates) {
+  Parameters p = distorted();
+  p[user_x_mm] = 612;
+  p[user_rz_deg] = 33;
+  p[hand_eye_rx_deg] = 0.8;
+  const Triangulator t(p);
+  const Pose flange = pose_from_yaskawa({600, 20, 300, 175, 4, -30});
+  for (double u : {0.0, 333.3, 1279.0})
+    for (double v : {0.0, 512.5, 1023.0}) {
+      const Eigen::Vector3d s = t.sensor_point(u, v);
+      EXPECT_LT((s - sensor_point(p.data(), u, v)).norm(), 1e-9);
+      EXPECT_LT((t.user_point(t.base_point(flange, s)) - user_point(p.data(), flange, u, v)).norm(),
+                1e-9);
+    }
+}
+
 TEST(Model, TheLaserApexLiesOnTheTiltedPlane) {
   Parameters p = nominal();
   p[theta_deg] = 0.5;

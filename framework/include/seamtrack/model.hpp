@@ -200,6 +200,27 @@ Vec3<T> user_point(const T* p, const Pose& flange_in_base, const T& u, const T& 
                                  base_point(p, flange_in_base, sensor_point(p, u, v)));
 }
 
+// The same chain for one parameter set in double precision, with the trigonometry and rotations
+// computed once: for the millions of points of a scan. Agrees with the templates to rounding.
+class Triangulator {
+ public:
+  explicit Triangulator(const Parameters& p);
+  [[nodiscard]] Eigen::Vector3d sensor_point(double u, double v) const;
+  // Sensor frame to flange (hand-eye), to base (robot pose), to the user frame.
+  [[nodiscard]] Eigen::Vector3d base_point(const Pose& flange_in_base,
+                                           const Eigen::Vector3d& sensor) const {
+    return flange_in_base * (hand_eye_ * sensor);
+  }
+  [[nodiscard]] Eigen::Vector3d user_point(const Eigen::Vector3d& base) const {
+    return base_to_user_ * base;
+  }
+
+ private:
+  Parameters p_;
+  double cos_theta_, sin_theta_, tan_alpha_;
+  Pose camera_to_sensor_, hand_eye_, base_to_user_;
+};
+
 // ---- Rendering direction (double only) ----
 
 // The pinhole projection of a camera-frame point to undistorted pixels; nullopt behind the camera.

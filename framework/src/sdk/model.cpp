@@ -4,6 +4,25 @@
 
 namespace seamtrack::model {
 
+Triangulator::Triangulator(const Parameters& p)
+    : p_(p),
+      cos_theta_(std::cos(radians(p[theta_deg]))),
+      sin_theta_(std::sin(radians(p[theta_deg]))),
+      tan_alpha_(std::tan(radians(p[alpha_deg]))) {
+  Pose sensor_in_camera = Pose::Identity();
+  sensor_in_camera.linear() = sensor_axes_in_camera(p.data());
+  sensor_in_camera.translation() = sensor_origin_in_camera(p.data());
+  camera_to_sensor_ = sensor_in_camera.inverse();
+  hand_eye_ = hand_eye_pose(p);
+  base_to_user_ = user_frame_pose(p).inverse();
+}
+
+Eigen::Vector3d Triangulator::sensor_point(double u, double v) const {
+  const Eigen::Vector2d n = normalised(p_.data(), u, v);
+  const double z = p_[l_mm] / (cos_theta_ * n.y() - sin_theta_ * n.x() + tan_alpha_);
+  return camera_to_sensor_ * Eigen::Vector3d(n.y() * z, -n.x() * z, z);
+}
+
 std::optional<Eigen::Vector2d> undistorted_pixel(const Parameters& p,
                                                  const Eigen::Vector3d& camera) {
   if (camera.z() <= 1e-9) return std::nullopt;
