@@ -1,7 +1,7 @@
 add_executable(seamtrack
   main.cpp
   output.cpp
-  #BENCH command_bench.cpp
+  command_bench.cpp
   command_check.cpp
   command_demo.cpp
   command_plugins.cpp
@@ -13,11 +13,8 @@ add_executable(seamtrack
   svg_chart.cpp
   manifest_report.hpp)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
-target_link_libraries(seamtrack PRIVATE seamtrack_host seamtrack-virtual 
-  #BENCH line-extraction-bench
-
-  CLI11::CLI11
-  nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
+target_link_libraries(seamtrack PRIVATE seamtrack_host seamtrack-virtual line-extraction-bench
+  CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(seamtrack PRIVATE
   SEAMTRACK_SOURCE_CELLS_DIR="${PROJECT_SOURCE_DIR}/examples/cells"
   SEAMTRACK_INSTALL_CELLS_DIR="${CMAKE_INSTALL_DATADIR}/seamtrack/cells")

@@ -54,7 +54,7 @@ tree, then the install directory.)");
   const Command check = add_check_command(app, global);
   const Command demo = add_demo_command(app, global);
   const Command scan = add_scan_command(app, global);
-  // BENCH const Command bench = add_bench_command(app, global);
+  const Command bench = add_bench_command(app, global);
 
   try {
     app.parse(argc, argv);
@@ -75,8 +75,9 @@ tree, then the install directory.)");
                                      : global.quiet ? seamtrack::LogLevel::warn
                                                     : seamtrack::LogLevel::info);
   try {
-    for (const auto& [name, command] : {std::pair{"plugins", plugins}, std::pair{"check", check},
-                                        std::pair{"demo", demo}, std::pair{"scan", scan}})  // BENCH
+    for (const auto& [name, command] :
+         {std::pair{"plugins", plugins}, std::pair{"check", check}, std::pair{"demo", demo},
+          std::pair{"scan", scan}, std::pair{"bench", bench}})
       if (app.got_subcommand(name)) return command();
   } catch (const std::exception& e) {
     // Our own bug: say so rather than abort, and leave the exit code meaningful.

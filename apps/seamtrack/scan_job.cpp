@@ -132,6 +132,14 @@ Result<json> scan_scene(CellSession& session, const model::Parameters& p,
   result["seconds"] = seconds;
   result["noise"] = session.world->config().noise_name;
   result["seed"] = session.world->seed();
+  // The truth, for evaluation only (a calibration is graded against it; no algorithm reads it).
+  Calibration truth;
+  truth.parameters = session.world->true_sensor();
+  truth.metadata.source = "virtual cell truth (for evaluation only)";
+  truth.metadata.sensor = "simulated-profilometer";
+  truth.metadata.note = fmt::format("scene {}, seed {}", scene.name(), session.world->seed());
+  if (Status s = save_calibration(truth, out_dir / "sensor-truth.json"); !s) return s.error();
+  result["sensor_truth"] = "sensor-truth.json";
   out.say(
       "{} points from {} profiles in {:.1f} s; distance to the true surface: rms {:.4f} mm, "
       "p99 {:.4f} mm, max {:.4f} mm",

@@ -62,6 +62,9 @@ TEST_F(Scan, TrueSensorWithoutNoiseMeasuresTheSmallPlateWithinFiveMicrometres) {
   EXPECT_LE(r["surface_error_mm"]["rms"].get<double>(), 0.005);
   EXPECT_TRUE(fs::exists(dir_ / "scan" / "points.ply"));
   EXPECT_TRUE(fs::exists(dir_ / "scan" / "depth-pass-1.png"));
+  // The truth is written for evaluation, and it is what --calibration FILE then measures with.
+  const json again = scan(cell, "again", "scan/sensor-truth.json");
+  EXPECT_EQ(again["surface_error_mm"]["rms"], r["surface_error_mm"]["rms"]);
 }
 
 TEST_F(Scan, NominalSensorIsWorseThanTheTruth) {
