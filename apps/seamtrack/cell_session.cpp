@@ -55,6 +55,17 @@ OpenedCell open_cell(const std::filesystem::path& manifest, const Output& out) {
     opened.exit_code = exit_code_for(cell.error());
     return opened;
   }
+  // The virtual cell runs on simulated time, which only a simulated robot follows.
+  if (session->world && !session->world->has_arm()) {
+    out.fail(make_error(ErrorCode::invalid_argument,
+                        fmt::format("a `world:` section needs the simulated robot; robot `{}` is "
+                                    "plugin `{}`, which does not run in the virtual world",
+                                    (*cell)->robot().id(), (*cell)->robot().plugin().name),
+                        manifest.string()),
+             "remove `world:` to drive a real robot, or use `plugin: simulated-robot`");
+    opened.exit_code = kInvalidInput;
+    return opened;
+  }
   if (Status s = (*cell)->activate(); !s) {
     out.fail(s.error());
     opened.exit_code = exit_code_for(s.error());

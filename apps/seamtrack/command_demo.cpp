@@ -95,8 +95,13 @@ Result<Run> drive_square(host::RobotLinkInstance& robot, Clock& clock, double si
       if (!pose) return pose.error();
       const double deviation = distance_to_segment(pose->pose.translation(), leg.from.translation(),
                                                    leg.to.translation());
-      run.samples.push_back({(pose->time - t0).count() * 1e-9, pose->pose, i + 1, deviation});
-      run.max_path_deviation_mm = std::max(run.max_path_deviation_mm, deviation);
+      // A stamp not later than the last (a jittered stamp right after a leg change) is not a new
+      // sample: a pose stream only goes forward.
+      const double t_s = (pose->time - t0).count() * 1e-9;
+      if (run.samples.empty() || t_s > run.samples.back().t_s) {
+        run.samples.push_back({t_s, pose->pose, i + 1, deviation});
+        run.max_path_deviation_mm = std::max(run.max_path_deviation_mm, deviation);
+      }
       auto moving = robot.is_moving();
       if (!moving) return moving.error();
       if (!*moving) break;

@@ -59,6 +59,10 @@ Result<json> scan_scene(CellSession& session, const model::Parameters& p,
                         const std::string& calibration_name, const fs::path& out_dir,
                         const Output& out) {
   const auto started = std::chrono::steady_clock::now();
+  host::SensorInstance* sensor = session.cell->sensor();
+  if (!sensor)
+    return make_error(ErrorCode::invalid_argument, "the cell has no sensor: add a `sensor:` entry",
+                      session.check.manifest.file.string());
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) return make_error(ErrorCode::io, "cannot create the folder: " + ec.message(), out_dir);
@@ -68,14 +72,14 @@ Result<json> scan_scene(CellSession& session, const model::Parameters& p,
   const model::Triangulator model(p);
   const world::Scene& scene = session.world->scene();
   const auto& passes = scene.scan_passes();
-  const int width = session.cell->sensor()->capability<SensorModel>()
-                        ? session.cell->sensor()->capability<SensorModel>()->image_width()
-                        : 1280;
+  const auto* datasheet = sensor->capability<SensorModel>();
+  const int width = datasheet ? datasheet->image_width() : 1280;
   out.say("scanning `{}` ({} pass{}) with the {} calibration", scene.name(), passes.size(),
           passes.size() == 1 ? "" : "es", calibration_name);
 
   std::vector<CloudPoint> cloud;
   std::vector<double> errors;
+  std::size_t rejected = 0;
   json pass_reports = json::array();
   json depth_files = json::array();
   std::size_t profiles_total = 0;
@@ -92,24 +96,31 @@ Result<json> scan_scene(CellSession& session, const model::Parameters& p,
     for (const ScannedProfile& s : scanned->profiles) {
       std::vector<float>& row = depth.emplace_back(width, NAN);
       for (const ProfilePoint& point : s.profile.points) {
-        const Eigen::Vector3d sensor = model.sensor_point(point.u, point.v);
-        const Eigen::Vector3d base = model.base_point(s.flange, sensor);
+        const Eigen::Vector3d local = model.sensor_point(point.u, point.v);
+        if (!local.allFinite()) {  // a calibration whose laser plane this ray misses
+          ++rejected;
+          continue;
+        }
+        const Eigen::Vector3d base = model.base_point(s.flange, local);
         cloud.push_back({model.user_point(base), point.intensity, static_cast<std::uint16_t>(i)});
         errors.push_back(scene.distance(scene_from_base * base));
         const int column = static_cast<int>(std::lround(point.u));
-        if (column >= 0 && column < width) row[column] = static_cast<float>(sensor.z());
+        if (column >= 0 && column < width) row[column] = static_cast<float>(local.z());
         ++points;
       }
     }
     profiles_total += scanned->profiles.size();
     const std::string depth_name = fmt::format("depth-pass-{}.png", i + 1);
-    if (Status s = write_depth_png(out_dir / depth_name, width, depth); !s) return s.error();
-    depth_files.push_back(depth_name);
+    if (!depth.empty()) {
+      if (Status s = write_depth_png(out_dir / depth_name, width, depth); !s) return s.error();
+      depth_files.push_back(depth_name);
+    }
     pass_reports.push_back({{"pass", i + 1},
                             {"profiles", scanned->profiles.size()},
                             {"points", points},
                             {"poses", scanned->poses},
-                            {"unresolved_profiles", scanned->unresolved}});
+                            {"unresolved_profiles", scanned->unresolved},
+                            {"refused_pose_samples", scanned->refused_samples}});
     out.say("  pass {}/{}: {} profiles, {} points{}", i + 1, passes.size(),
             scanned->profiles.size(), points,
             scanned->unresolved ? fmt::format(", {} without a pose", scanned->unresolved) : "");
@@ -124,6 +135,7 @@ Result<json> scan_scene(CellSession& session, const model::Parameters& p,
   result["calibration"] = calibration_name;
   result["frame"] = calibration_name == "truth" ? "scene" : "user frame of the calibration";
   result["points"] = cloud.size();
+  result["points_off_the_laser_plane"] = rejected;
   result["profiles"] = profiles_total;
   result["passes"] = pass_reports;
   result["surface_error_mm"] = {{"rms", e.rms}, {"p99", e.p99}, {"max", e.max}};

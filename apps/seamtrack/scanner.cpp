@@ -69,7 +69,7 @@ Result<PassScan> scan_pass(CellSession& session, const PlannedPass& pass,
     auto pose = robot.read_pose();
     if (!pose) return pose.error();
     ++scan.poses;
-    (void)buffer.push(*pose);  // a sample not newer than the last is dropped, never reordered
+    if (!buffer.push(*pose)) ++scan.refused_samples;
     return {};
   };
   // Two samples at rest before the move, so that the first trigger has a sample on each side

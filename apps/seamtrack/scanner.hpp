@@ -28,8 +28,9 @@ struct ScannedProfile {
 
 struct PassScan {
   std::vector<ScannedProfile> profiles;
-  std::size_t poses = 0;       // pose samples streamed
-  std::size_t unresolved = 0;  // profiles dropped: no pose at their trigger time (a gap)
+  std::size_t poses = 0;            // pose samples streamed
+  std::size_t refused_samples = 0;  // samples not newer than the last (dropped, never reordered)
+  std::size_t unresolved = 0;       // profiles dropped: no pose at their trigger time (a gap)
 };
 
 // Approaches the start at `approach_speed_mm_s`, then scans. Needs a sensor and a robot link with

@@ -2,6 +2,7 @@
 #include "seamtrack/calibration.hpp"
 
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -52,7 +53,10 @@ class CalibrationFile : public ::testing::Test {
   static Result<Calibration> edited(const std::string& from, const std::string& to) {
     std::string text = *calibration_to_json(example());
     const auto at = text.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
+    if (at == std::string::npos) {
+      ADD_FAILURE() << "not in the file: " << from;
+      return make_error(ErrorCode::internal, "bad test edit");
+    }
     text.replace(at, from.size(), to);
     return parse_calibration(text, "edited.json");
   }
@@ -126,6 +130,17 @@ TEST_F(CalibrationFile, RefusesNaNMissingUnknownAndOutOfRangeValuesByName) {
             std::string::npos);
   EXPECT_NE(message("\"f_mm\": 8.0", "\"f_mm\": -8.0").find("parameters.f_mm"), std::string::npos);
   EXPECT_EQ(edited("\"f_mm\": 8.0", "\"f_mm\": 0").error().source, "edited.json");
+}
+
+TEST_F(CalibrationFile, MetadataThatJsonCannotHoldIsRefusedOnSave) {
+  Calibration c = example();
+  c.metadata.dev_mm = std::numeric_limits<double>::infinity();
+  auto text = calibration_to_json(c);
+  ASSERT_FALSE(text.ok());
+  EXPECT_NE(text.error().what().find("metadata.dev_mm"), std::string::npos);
+  c = example();
+  c.metadata.plate = "plate-\xff\xfe";  // not UTF-8: replaced, never thrown
+  EXPECT_TRUE(calibration_to_json(c).ok());
 }
 
 TEST_F(CalibrationFile, MissingFileIsNotFound) {

@@ -41,7 +41,11 @@ Status SimulatedArmOptions::validate() const {
 }
 
 SimulatedArm::SimulatedArm(const SimulatedArmOptions& options, Timestamp now)
-    : options_(options), t0_(now), t1_(now), rng_(options.seed) {
+    : options_(options),
+      t0_(now),
+      t1_(now),
+      rng_(options.seed),
+      move_rng_(options.seed ^ 0x6d6f76655f657272ULL) {
   const auto& h = options.home;
   start_ = target_ = pose_from_yaskawa({h[0], h[1], h[2], h[3], h[4], h[5]});
 }
@@ -58,7 +62,7 @@ Status SimulatedArm::move_linear(const Pose& target, double speed_mm_s, Timestam
   start_ = nominal_at(now);
   target_ = target;
   if (options_.pose_error_mm > 0 || options_.pose_error_deg > 0)
-    target_error_ = random_displacement(rng_, options_.pose_error_mm, options_.pose_error_deg);
+    target_error_ = random_displacement(move_rng_, options_.pose_error_mm, options_.pose_error_deg);
   const double seconds =
       std::max(translation_distance_mm(start_, target_) / speed_mm_s,
                rotation_distance_rad(start_, target_) / (options_.max_rotation_speed_deg_s * kRad));

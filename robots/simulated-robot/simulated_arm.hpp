@@ -59,7 +59,8 @@ class SimulatedArm {
   Pose target_ = Pose::Identity();
   Pose start_error_ = Pose::Identity(), target_error_ = Pose::Identity();
   Timestamp t0_, t1_;
-  std::mt19937_64 rng_;
+  std::mt19937_64 rng_;       // report noise
+  std::mt19937_64 move_rng_;  // positioning errors: apart, so polling does not change the truth
 };
 
 }  // namespace seamtrack::sim

@@ -69,6 +69,10 @@ class SimulatedRobot final : public RobotLink, public Motion, public virtual_cel
       clock_ = &world_->clock();
       time_offset_ = Duration(std::llround(noise.time_offset_ms * 1e6));
       jitter_ms_ = noise.time_jitter_ms;
+      log().info(
+          "noise from the world's model `{}` (the repeatability_* and seed parameters do not "
+          "apply)",
+          world_->config().noise_name);
     }
     if (Status s = options.validate(); !s) return s;
     {
@@ -112,9 +116,10 @@ class SimulatedRobot final : public RobotLink, public Motion, public virtual_cel
     arm_->stop(clock_->now());
     return {};
   }
-  [[nodiscard]] Pose true_flange_at(Timestamp t) const override {
+  [[nodiscard]] std::optional<Pose> true_flange_at(Timestamp t) const override {
     std::lock_guard lock(mutex_);
-    return arm_ ? arm_->true_at(t) : Pose::Identity();
+    if (!arm_) return std::nullopt;
+    return arm_->true_at(t);
   }
   void* query_capability(std::string_view id) noexcept override {
     return provide_capabilities<Motion>(this, id);
@@ -124,6 +129,7 @@ class SimulatedRobot final : public RobotLink, public Motion, public virtual_cel
   void detach() {
     if (world_) world_->detach_arm(this);
     world_.reset();
+    clock_ = &system_clock();  // the world's clock goes with the world
   }
 
   mutable std::mutex mutex_;

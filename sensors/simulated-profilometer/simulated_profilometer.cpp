@@ -59,12 +59,15 @@ class SimulatedProfilometer final : public Sensor, public SensorModel {
     if (Status s = camera.validate(); !s) return s;
 
     world_ = virtual_cell::current_world();
+    clock_ = world_ ? static_cast<Clock*>(&world_->clock()) : &system_clock();
     if (!world_) {
-      // Alone (the conformance kit, a bench): a world of its own, staring at the default scene.
+      // Alone (the conformance kit, a bench): a world of its own, staring at the default scene,
+      // in real time.
       auto own = World::create(virtual_cell::WorldConfig{});
       if (!own) return own.error();
       world_ = *own;
-      log().info("no world configured: looking at '{}' from a fixed pose", world_->scene().name());
+      log().info("no world configured: looking at '{}' from a fixed pose, in real time",
+                 world_->scene().name());
     }
     image_mode_ = *mode == "image";
     period_ = Duration(static_cast<std::int64_t>(1e9 / *rate));
@@ -72,7 +75,7 @@ class SimulatedProfilometer final : public Sensor, public SensorModel {
     renderer_ = std::make_unique<virtual_cell::LaserRenderer>(
         world_->shared_scene(), world_->true_sensor(), camera, world_->noise(),
         world_->stream_seed("profilometer"));
-    next_due_ = world_->clock().now();
+    next_due_ = clock_->now();
     frame_ = 0;
     log().info("{} mode, {}x{} px at {} Hz, scene '{}', noise {}", *mode, camera.width,
                camera.height, *rate, world_->scene().name(), world_->config().noise_name);
@@ -85,9 +88,10 @@ class SimulatedProfilometer final : public Sensor, public SensorModel {
   }
 
   Result<Profile> next_profile(Duration /*timeout*/) override {
-    // Simulated time: the frame is due now or later; waiting for it costs no real time.
-    next_due_ = std::max(next_due_ + period_, world_->clock().now());
-    world_->clock().advance_to(next_due_);
+    // The frame is due one period after the last, or now; on simulated time the wait is free.
+    next_due_ = std::max(next_due_ + period_, clock_->now());
+    if (const Duration wait = next_due_ - clock_->now(); wait > Duration::zero())
+      clock_->sleep_for(wait);
     Profile profile;
     profile.trigger_time = next_due_;
     profile.frame_id = frame_++;
@@ -125,6 +129,7 @@ class SimulatedProfilometer final : public Sensor, public SensorModel {
   }
 
   std::shared_ptr<World> world_;
+  Clock* clock_ = &system_clock();
   std::unique_ptr<virtual_cell::LaserRenderer> renderer_;
   sensors::LineExtractor extractor_;
   CameraSettings camera_;

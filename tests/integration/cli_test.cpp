@@ -221,7 +221,8 @@ TEST(Cli, DemoRunsTheVirtualCellAndWritesAReport) {
   EXPECT_LT(run["max_path_deviation_mm"].get<double>(), 0.2);  // sigma 0.02 mm per axis
   EXPECT_LT(run["final_error_mm"].get<double>(), 0.2);
   EXPECT_TRUE(has(r.err, "\"robot_run\""));  // the summary file exists
-  EXPECT_TRUE(has(r.err, "[4/4]"));
+  EXPECT_TRUE(has(r.err, "[5/5]"));
+  EXPECT_GT(j["scan"]["points"].get<int>(), 100000);  // the plate, scanned with the datasheet
   EXPECT_TRUE(
       has(r.err, "\n" + std::to_string(run["samples"].get<int>()) + "\n"));  // one dot a pose
   EXPECT_TRUE(has(r.err, "t_s,x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg,leg,deviation_mm"));

@@ -59,6 +59,9 @@ TEST_F(Scan, TrueSensorWithoutNoiseMeasuresTheSmallPlateWithinFiveMicrometres) {
               r["surface_error_mm"]["p99"].get<double>(),
               r["surface_error_mm"]["max"].get<double>(), r["seconds"].get<double>());
   EXPECT_GT(r["points"].get<std::size_t>(), 300000u);
+  EXPECT_EQ(r["passes"][0]["unresolved_profiles"], 0);
+  EXPECT_EQ(r["passes"][0]["refused_pose_samples"], 0);
+  EXPECT_EQ(r["points_off_the_laser_plane"], 0);
   EXPECT_LE(r["surface_error_mm"]["rms"].get<double>(), 0.005);
   EXPECT_TRUE(fs::exists(dir_ / "scan" / "points.ply"));
   EXPECT_TRUE(fs::exists(dir_ / "scan" / "depth-pass-1.png"));
@@ -103,6 +106,11 @@ TEST_F(Scan, PlyLoadsInOpen3dWithEveryPoint) {
                    << "\n(python3-open3d is installed by scripts/setup)";
   const std::size_t n = r["points"].get<std::size_t>();
   EXPECT_EQ(slurp(dir_ / "open3d.txt"), std::to_string(n) + " " + std::to_string(n) + "\n");
+  // The body is exactly n records of 33 bytes (3 doubles, 3 colour bytes, a float, a ushort).
+  const std::string ply = slurp(dir_ / "scan/points.ply");
+  const auto body = ply.find("end_header\n") + 11;
+  EXPECT_EQ(ply.size() - body, 33 * n);
+  EXPECT_TRUE(has(ply.substr(0, body), "element vertex " + std::to_string(n) + "\n"));
 }
 
 TEST_F(Scan, EveryExampleCellScans) {

@@ -205,6 +205,7 @@ Vec3<T> user_point(const T* p, const Pose& flange_in_base, const T& u, const T& 
 class Triangulator {
  public:
   explicit Triangulator(const Parameters& p);
+  // NaN where the viewing ray does not meet the laser plane in front of the camera.
   [[nodiscard]] Eigen::Vector3d sensor_point(double u, double v) const;
   // Sensor frame to flange (hand-eye), to base (robot pose), to the user frame.
   [[nodiscard]] Eigen::Vector3d base_point(const Pose& flange_in_base,

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -12,7 +13,10 @@
 namespace seamtrack {
 
 Status write_file_atomically(const std::filesystem::path& file, std::string_view bytes) {
-  const std::filesystem::path temp = fmt::format("{}.tmp.{}", file.string(), ::getpid());
+  // Unique per process and call, so that two threads writing one file do not share a temporary.
+  static std::atomic<unsigned> counter{0};
+  const std::filesystem::path temp =
+      fmt::format("{}.tmp.{}.{}", file.string(), ::getpid(), counter.fetch_add(1));
   // errno is read before any clean-up call can change it.
   auto fail = [&](std::string_view what, int fd) {
     const int error = errno;
@@ -27,6 +31,7 @@ Status write_file_atomically(const std::filesystem::path& file, std::string_view
   while (written < bytes.size()) {
     const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
     if (n < 0 && errno == EINTR) continue;
+    if (n == 0) errno = EIO;  // write() made no progress without saying why
     if (n <= 0) return fail("cannot write", fd);
     written += static_cast<std::size_t>(n);
   }

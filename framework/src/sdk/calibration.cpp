@@ -1,6 +1,9 @@
 #include "seamtrack/calibration.hpp"
 
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <sstream>
@@ -128,13 +131,22 @@ Status validate_parameters(const Parameters& parameters) {
       return invalid({}, fmt::format("parameters.{}: {} is outside the plausible range [{}, {}]",
                                      kParamNames[i], value, kRanges[i].min, kRanges[i].max));
   }
-  if (parameters[f_mm] <= 0 || parameters[du_mm] <= 0 || parameters[dv_mm] <= 0)
-    return invalid({}, "parameters: f_mm, du_mm and dv_mm must be positive");
   return {};
 }
 
 Result<std::string> calibration_to_json(const Calibration& calibration) {
   if (Status s = validate_parameters(calibration.parameters); !s) return s.error();
+  // JSON has no NaN or infinity: they would be written as null and refused when read back.
+  const CalibrationMetadata& m = calibration.metadata;
+  if (m.dev_mm && !std::isfinite(*m.dev_mm))
+    return invalid({}, fmt::format("metadata.dev_mm: must be finite, got {}", *m.dev_mm));
+  if (m.axes)
+    for (int i = 0; i < 3; ++i)
+      for (double v :
+           {(*m.axes)[i].mean_mm, (*m.axes)[i].stdev_mm, (*m.axes)[i].min_mm, (*m.axes)[i].max_mm})
+        if (!std::isfinite(v))
+          return invalid(
+              {}, fmt::format("metadata.axes.{}: statistics must be finite, got {}", "xyz"[i], v));
   json parameters = json::object();
   for (std::size_t i = 0; i < kParamCount; ++i)
     parameters[std::string(kParamNames[i])] = calibration.parameters[i];
@@ -142,7 +154,8 @@ Result<std::string> calibration_to_json(const Calibration& calibration) {
                     {"version", kCalibrationFileVersion},
                     {"parameters", parameters},
                     {"metadata", metadata_json(calibration.metadata)}};
-  return out.dump(2) + "\n";
+  // Text from elsewhere (a scene or sensor name) may not be UTF-8: replace, never throw.
+  return out.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
 }
 
 Result<Calibration> parse_calibration(std::string_view text, std::string_view source) {
@@ -198,8 +211,12 @@ Status save_calibration(const Calibration& calibration, const std::filesystem::p
 
 Result<Calibration> load_calibration(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
-  if (!in)
-    return make_error(ErrorCode::not_found, "cannot open the calibration file", file.string());
+  if (!in) {
+    const int error = errno;
+    return make_error(error == ENOENT ? ErrorCode::not_found : ErrorCode::io,
+                      fmt::format("cannot open the calibration file: {}", std::strerror(error)),
+                      file.string());
+  }
   std::ostringstream text;
   text << in.rdbuf();
   return parse_calibration(text.str(), file.string());

@@ -22,6 +22,8 @@ struct LaserRenderer::Sample {
 namespace {
 
 constexpr double kRad = std::numbers::pi / 180.0;
+// The extractor's default minimum contrast (LineExtractionOptions::min_contrast_dn).
+constexpr double kProfileMinIntensityDn = 20.0;
 
 // Neighbouring samples whose normals differ by more than this straddle a kink (a cone's apex, a
 // groove's corner): the stripe is not interpolated across it.
@@ -35,7 +37,7 @@ Status CameraSettings::validate() const {
   check.in_range("height", height, 16, 16384);
   check.in_range("peak_dn", peak_dn, 0.0, 10000.0);
   check.in_range("background_dn", background_dn, 0.0, 255.0);
-  check.in_range("stripe_sigma_px", stripe_sigma_px, 0.3, 2.0);  // 2*kHalfRows+1 rows hold 3 sigma
+  check.in_range("stripe_sigma_px", stripe_sigma_px, 0.3, 2.0);  // 2*kHalfRows+1 rows hold 4 sigma
   check.in_range("fan_rays", fan_rays, 16, 100000);
   check.in_range("fan_half_angle_deg", fan_half_angle_deg, 1.0, 80.0);
   return check.status();
@@ -216,7 +218,8 @@ void LaserRenderer::profile(const std::vector<StripeColumn>& columns, std::uint6
   const float fwhm = static_cast<float>(2.3548 * settings_.stripe_sigma_px);
   for (int u = 0; u < settings_.width; ++u) {
     const StripeColumn& c = columns[u];
-    if (!c.lit()) continue;
+    // What the extractor would not find in image mode (a grazing, dim stripe) is not emitted.
+    if (!c.lit() || c.intensity < kProfileMinIntensityDn) continue;
     const double v =
         c.v + noise_.profile_mode_centre_px * normal(hash(seed_, frame, 0x9f0f1e00ULL + u));
     points.push_back({double(u), v, c.intensity, fwhm});

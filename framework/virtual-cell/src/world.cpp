@@ -91,6 +91,11 @@ std::optional<Pose> World::true_flange_at(Timestamp t) const {
   return arm_->true_flange_at(t);
 }
 
+bool World::has_arm() const {
+  std::lock_guard lock(mutex_);
+  return arm_ != nullptr;
+}
+
 std::uint64_t World::stream_seed(std::string_view stream) const {
   std::uint64_t h = config_.seed;
   for (char c : stream) h = hash(h, static_cast<unsigned char>(c));

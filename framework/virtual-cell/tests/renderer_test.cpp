@@ -22,7 +22,7 @@ View view_of(const std::string& scene, const NoiseModel& noise, double along = 0
   config.noise = noise;
   config.seed = 11;
   auto world = World::create(config);
-  EXPECT_TRUE(world.ok()) << world.error().what();
+  if (!world.ok()) throw std::runtime_error(world.error().what());  // gtest reports it
   const auto& pass = (*world)->scene().scan_passes().front();
   return {*world, sensor_pose_on_pass(pass, along)};
 }

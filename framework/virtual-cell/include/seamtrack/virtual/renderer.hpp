@@ -73,7 +73,7 @@ class LaserRenderer {
   double working_range_mm_;                   // laser apex to the working point
   std::vector<std::uint8_t> noise_pool_;  // background plus noise, rows copied from it per frame
   static constexpr int kSubpixel = 256;
-  static constexpr int kHalfRows = 6;
+  static constexpr int kHalfRows = 8;  // 4 sigma at the widest stripe allowed (2 px)
   std::vector<float> stripe_table_;  // integrated Gaussian per subpixel offset, 2*kHalfRows+1 rows
 };
 

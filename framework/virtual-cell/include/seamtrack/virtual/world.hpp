@@ -67,7 +67,8 @@ struct WorldConfig {
 class ArmTruth {
  public:
   virtual ~ArmTruth() = default;
-  [[nodiscard]] virtual Pose true_flange_at(Timestamp t) const = 0;
+  // nullopt once the arm is gone (configured down).
+  [[nodiscard]] virtual std::optional<Pose> true_flange_at(Timestamp t) const = 0;
 };
 
 // The virtual head's datasheet: 1280 x 1024 px of 4.8 um, f = 8 mm, L = 55 mm, alpha = 20 deg,
@@ -100,6 +101,7 @@ class World {
   void detach_arm(const ArmTruth* arm);
   // The true flange pose at t, or nullopt when no simulated robot is attached.
   [[nodiscard]] std::optional<Pose> true_flange_at(Timestamp t) const;
+  [[nodiscard]] bool has_arm() const;
 
   // A seed for one named random stream (robot, sensor, ...), so that streams do not interact.
   [[nodiscard]] std::uint64_t stream_seed(std::string_view stream) const;
