@@ -22,8 +22,9 @@ struct ImageView {
 };
 
 struct LineExtractionOptions {
-  // A stripe must rise this far above the column's background (its median), and above
-  // noise_factor times the column's noise (from its median absolute deviation), whichever is more.
+  // A stripe must rise this far above the column's background (a median: of 16 rows near the
+  // column's brightest pixel, or of the whole column where the exact scan decides; README), and
+  // above noise_factor times the noise (from the median absolute deviation), whichever is more.
   double min_contrast_dn = 20.0;
   double noise_factor = 6.0;
   // ... over at least this many consecutive rows (a single hot pixel is not a stripe).
@@ -38,15 +39,18 @@ struct LineExtractionOptions {
   [[nodiscard]] Status validate() const;
 };
 
-// Per column: the winner among the candidate stripes (see README: the one with the most light
-// above the background wins, so a weaker second reflection loses), as a ProfilePoint with u the
-// column, v the centre row, intensity the peak above the background, width_px the FWHM.
+// Per column: the winner among the candidate stripes (README: the brightest; among equally bright
+// ones, several saturated, the one with the most light above the background), as a ProfilePoint
+// with u the column, v the centre row, intensity the peak above the background, width_px the FWHM.
+// Points come in column order. Thread-safe: each thread has its own working memory.
 class LineExtractor {
  public:
   explicit LineExtractor(LineExtractionOptions options = {});  // options must validate
   [[nodiscard]] std::vector<ProfilePoint> extract(const ImageView& image) const;
+  // The same into `out` (cleared first), reusing its storage: no allocation per frame once warm.
+  void extract(const ImageView& image, std::vector<ProfilePoint>& out) const;
 
-  // One column; false when it holds no stripe.
+  // One column, the same point extract() gives for it; false when it holds no stripe.
   bool extract_column(const ImageView& image, int column, ProfilePoint& out) const;
 
  private:
