@@ -60,17 +60,23 @@ TEST(LaserRenderer, TracedStripeLiesOnTheSurfaceThroughTheMeasurementModel) {
   }
 }
 
-TEST(LaserRenderer, RenderedFramesMeasureTheSurfaceWithinFiveMicrometres) {
-  const View s = view_of("cone-plate-small", NoiseModel::none());
+// One frame of `view` rendered and extracted: the surface distances of its points.
+std::vector<double> rendered_frame_distances(const View& s, const char* label) {
   LaserRenderer renderer(s.world->shared_scene(), s.world->true_sensor(), {}, s.world->noise(), 1);
   std::vector<StripeColumn> columns;
   renderer.trace(s.sensor_in_scene, columns);
   std::vector<std::uint8_t> image;
   renderer.render(columns, 0, image);
   const auto points = sensors::LineExtractor().extract({image.data(), 1280, 1024, 1280});
-  ASSERT_GT(points.size(), 600u);
+  EXPECT_GT(points.size(), 600u) << label;
   const auto d = surface_distances(s, points);
-  std::printf("image mode, noise none: %zu points, rms %.4f mm\n", points.size(), rms(d));
+  std::printf("image mode, %s: %zu points, rms %.4f mm\n", label, points.size(), rms(d));
+  return d;
+}
+
+TEST(LaserRenderer, RenderedFramesMeasureTheSurfaceWithinFiveMicrometres) {
+  const auto d =
+      rendered_frame_distances(view_of("cone-plate-small", NoiseModel::none()), "noise none");
   EXPECT_LT(rms(d), 0.005);
 }
 
@@ -89,16 +95,9 @@ TEST(LaserRenderer, SameSeedSameBytesAndFramesDiffer) {
 }
 
 TEST(LaserRenderer, PaperNoiseStaysNearTheSurface) {
-  const View s = view_of("cone-plate-small", NoiseModel::paper());
-  LaserRenderer renderer(s.world->shared_scene(), s.world->true_sensor(), {}, s.world->noise(), 1);
-  std::vector<StripeColumn> columns;
-  renderer.trace(s.sensor_in_scene, columns);
-  std::vector<std::uint8_t> image;
-  renderer.render(columns, 0, image);
-  const auto points = sensors::LineExtractor().extract({image.data(), 1280, 1024, 1280});
-  const auto d = surface_distances(s, points);
   // About 0.05 px of speckle and the extraction noise, at 0.25 mm of depth per pixel.
-  std::printf("image mode, noise paper: %zu points, rms %.4f mm\n", points.size(), rms(d));
+  const auto d =
+      rendered_frame_distances(view_of("cone-plate-small", NoiseModel::paper()), "noise paper");
   EXPECT_GT(rms(d), 0.003);
   EXPECT_LT(rms(d), 0.05);
 }
