@@ -5,9 +5,11 @@ add_executable(integration_tests
   integration/cli_test.cpp
   integration/instance_test.cpp
   integration/manifest_test.cpp
-  integration/plugin_host_test.cpp)
+  integration/plugin_host_test.cpp
+  integration/virtual_robot_test.cpp)
 target_include_directories(integration_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(integration_tests PRIVATE seamtrack_host nlohmann_json::nlohmann_json
+target_link_libraries(integration_tests PRIVATE seamtrack_host seamtrack-virtual
+  nlohmann_json::nlohmann_json
   GTest::gtest_main ${CMAKE_DL_LIBS})
 target_compile_definitions(integration_tests PRIVATE
   SEAMTRACK_FIXTURE_PLUGIN_DIR="${FIXTURE_PLUGIN_DIR}"
