@@ -102,6 +102,33 @@ TEST(LaserRenderer, PaperNoiseStaysNearTheSurface) {
   EXPECT_LT(rms(d), 0.05);
 }
 
+TEST(LaserRenderer, EveryLitPointIsTheFirstThingTheCameraSeesAlongItsRay) {
+  // Occlusion: a stripe drawn where the camera's view is blocked would lie on the surface but
+  // behind something; the camera's ray through each lit point must hit that point first.
+  for (const char* scene : {"cone-plate-small", "cone-plate-large", "lap-joint", "v-groove-pipe"}) {
+    const View s = view_of(scene, NoiseModel::none());
+    LaserRenderer renderer(s.world->shared_scene(), s.world->true_sensor(), {}, s.world->noise(),
+                           1);
+    std::vector<StripeColumn> columns;
+    renderer.trace(s.sensor_in_scene, columns);
+    const Eigen::Vector3d camera =
+        s.sensor_in_scene * model::camera_centre_in_sensor(s.world->true_sensor());
+    int lit = 0, hidden = 0;
+    for (int u = 0; u < 1280; ++u) {
+      if (!columns[u].lit()) continue;
+      ++lit;
+      const Eigen::Vector3d point =
+          s.sensor_in_scene *
+          model::sensor_point(s.world->true_sensor().data(), double(u), double(columns[u].v));
+      const Eigen::Vector3d towards = (point - camera).normalized();
+      const auto hit = s.world->scene().intersect({camera, towards}, 1.0, 2000.0);
+      if (!hit || (hit->point - point).norm() > 1e-3) ++hidden;
+    }
+    EXPECT_GT(lit, 600) << scene;
+    EXPECT_EQ(hidden, 0) << scene;
+  }
+}
+
 TEST(LaserRenderer, NothingInViewGivesABlankFrame) {
   View s = view_of("cone-plate-small", NoiseModel::none());
   s.sensor_in_scene.translation().z() += 5000;  // far above the plate: out of range
