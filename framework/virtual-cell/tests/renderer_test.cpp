@@ -43,15 +43,25 @@ double rms(const std::vector<double>& d) {
   return d.empty() ? 0 : std::sqrt(sum / double(d.size()));
 }
 
-TEST(LaserRenderer, TracedStripeLiesOnTheSurfaceThroughTheMeasurementModel) {
-  for (const char* scene : {"cone-plate-small", "cone-plate-large", "lap-joint", "v-groove-pipe"}) {
-    const View s = view_of(scene, NoiseModel::none());
-    LaserRenderer renderer(s.world->shared_scene(), s.world->true_sensor(), {}, s.world->noise(),
-                           1);
-    std::vector<StripeColumn> columns;
+constexpr const char* kScenes[] = {"cone-plate-small", "cone-plate-large", "lap-joint",
+                                   "v-groove-pipe"};
+
+// A renderer for `s`'s world, and the stripe it traces from `s`'s sensor pose.
+struct Traced {
+  explicit Traced(const View& s)
+      : renderer(s.world->shared_scene(), s.world->true_sensor(), {}, s.world->noise(), 1) {
     renderer.trace(s.sensor_in_scene, columns);
+  }
+  LaserRenderer renderer;
+  std::vector<StripeColumn> columns;
+};
+
+TEST(LaserRenderer, TracedStripeLiesOnTheSurfaceThroughTheMeasurementModel) {
+  for (const char* scene : kScenes) {
+    const View s = view_of(scene, NoiseModel::none());
+    const Traced t(s);
     std::vector<ProfilePoint> points;
-    renderer.profile(columns, 0, points);
+    t.renderer.profile(t.columns, 0, points);
     ASSERT_GT(points.size(), 600u) << scene;
     const auto d = surface_distances(s, points);
     std::printf("%s: %zu columns lit, trace rms %.2e mm, max %.2e mm\n", scene, points.size(),
@@ -105,12 +115,10 @@ TEST(LaserRenderer, PaperNoiseStaysNearTheSurface) {
 TEST(LaserRenderer, EveryLitPointIsTheFirstThingTheCameraSeesAlongItsRay) {
   // Occlusion: a stripe drawn where the camera's view is blocked would lie on the surface but
   // behind something; the camera's ray through each lit point must hit that point first.
-  for (const char* scene : {"cone-plate-small", "cone-plate-large", "lap-joint", "v-groove-pipe"}) {
+  for (const char* scene : kScenes) {
     const View s = view_of(scene, NoiseModel::none());
-    LaserRenderer renderer(s.world->shared_scene(), s.world->true_sensor(), {}, s.world->noise(),
-                           1);
-    std::vector<StripeColumn> columns;
-    renderer.trace(s.sensor_in_scene, columns);
+    const Traced t(s);
+    const auto& columns = t.columns;
     const Eigen::Vector3d camera =
         s.sensor_in_scene * model::camera_centre_in_sensor(s.world->true_sensor());
     int lit = 0, hidden = 0;
