@@ -69,3 +69,5 @@ endif()
 # The virtual world (scenes) and the virtual cell built on it.
 add_subdirectory(world)
 add_subdirectory(virtual-cell)
+# The calibration history (SQLite) behind `seamtrack history`.
+add_subdirectory(calibration-history)

@@ -1,1 +1,4 @@
-# Detector and optimiser plugins: one add_subdirectory() per folder (none yet; see README.md).
+# Detector and optimiser plugins: one add_subdirectory() per folder (see README.md).
+add_subdirectory(cone-plate)
+add_subdirectory(calibration-powell)
+add_subdirectory(calibration-lm)

@@ -33,6 +33,18 @@ target_compile_definitions(scan_tests PRIVATE
 add_dependencies(scan_tests seamtrack ${plugins})
 gtest_discover_tests(scan_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 600)
 
+# `seamtrack calibrate` end to end on the virtual cell: tens of seconds per test, so slow.
+add_executable(calibrate_tests integration/calibrate_test.cpp)
+target_include_directories(calibrate_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(calibrate_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(calibrate_tests PRIVATE
+  SEAMTRACK_FIXTURE_PLUGIN_DIR="${FIXTURE_PLUGIN_DIR}"
+  SEAMTRACK_PLUGIN_OUTPUT_DIR="${SEAMTRACK_PLUGIN_OUTPUT_DIR}"
+  SEAMTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SEAMTRACK_PROGRAM="$<TARGET_FILE:seamtrack>")
+add_dependencies(calibrate_tests seamtrack ${plugins})
+gtest_discover_tests(calibrate_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 900)
+
 # The conformance kit on every plugin the project builds, and on the good fixtures.
 foreach(plugin ${plugins} fixture-robot fixture-sensor fixture-optimiser)
   add_test(NAME conformance.${plugin}

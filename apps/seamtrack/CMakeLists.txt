@@ -1,8 +1,12 @@
+add_subdirectory(report)
 add_executable(seamtrack
   main.cpp
   output.cpp
+  calibration_job.cpp
   command_bench.cpp
+  command_calibrate.cpp
   command_check.cpp
+  command_history.cpp
   command_demo.cpp
   command_plugins.cpp
   command_scan.cpp
@@ -14,6 +18,7 @@ add_executable(seamtrack
   manifest_report.hpp)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 target_link_libraries(seamtrack PRIVATE seamtrack_host seamtrack-virtual line-extraction-bench
+  seamtrack-history seamtrack::report
   CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(seamtrack PRIVATE
   SEAMTRACK_SOURCE_CELLS_DIR="${PROJECT_SOURCE_DIR}/examples/cells"

@@ -22,5 +22,7 @@ Command add_check_command(CLI::App& app, const GlobalOptions& global);
 Command add_demo_command(CLI::App& app, const GlobalOptions& global);
 Command add_scan_command(CLI::App& app, const GlobalOptions& global);
 Command add_bench_command(CLI::App& app, const GlobalOptions& global);
+Command add_history_command(CLI::App& app, const GlobalOptions& global);
+Command add_calibrate_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace seamtrack::cli

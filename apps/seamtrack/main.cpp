@@ -55,6 +55,8 @@ tree, then the install directory.)");
   const Command demo = add_demo_command(app, global);
   const Command scan = add_scan_command(app, global);
   const Command bench = add_bench_command(app, global);
+  const Command history = add_history_command(app, global);
+  const Command calibrate = add_calibrate_command(app, global);
 
   try {
     app.parse(argc, argv);
@@ -77,7 +79,8 @@ tree, then the install directory.)");
   try {
     for (const auto& [name, command] :
          {std::pair{"plugins", plugins}, std::pair{"check", check}, std::pair{"demo", demo},
-          std::pair{"scan", scan}, std::pair{"bench", bench}})
+          std::pair{"scan", scan}, std::pair{"bench", bench},
+          std::pair{"history", history}, std::pair{"calibrate", calibrate}})
       if (app.got_subcommand(name)) return command();
   } catch (const std::exception& e) {
     // Our own bug: say so rather than abort, and leave the exit code meaningful.

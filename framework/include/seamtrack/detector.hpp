@@ -4,12 +4,14 @@
 
 #include <cstddef>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "seamtrack/component.hpp"
+#include "seamtrack/model.hpp"
 #include "seamtrack/pose.hpp"
 #include "seamtrack/profile.hpp"
 
@@ -19,6 +21,10 @@ struct Scan {
   std::vector<Profile> profiles;
   // Empty, or the flange pose in the base frame at each profile's trigger time (same length).
   std::vector<TimedPose> poses;
+  // The measurement-model parameters the profiles' sensor points were computed with, when known:
+  // for detectors that need base-frame points (through the hand-eye) or the image position of a
+  // 3D feature (through the inverse model).
+  std::optional<model::Parameters> parameters;
 };
 
 struct Feature {

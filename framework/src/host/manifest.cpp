@@ -15,7 +15,8 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::vector<std::string> kTopKeys = {"cell",      "plugin_paths", "robot", "sensor",
-                                           "detectors", "optimisers",   "world"};
+                                           "detectors", "optimisers",   "world",
+                                           "calibration"};
 const std::vector<std::string> kEntryKeys = {"id", "plugin", "params"};
 
 // A child of a map, or an undefined node when the key is missing. yaml-cpp's operator[] gives an
@@ -187,6 +188,10 @@ void parse_root(const YAML::Node& root, const fs::path& file, ManifestCheck& res
   m.world.reset(child(root, "world"));
   if (m.world.IsDefined() && !m.world.IsNull() && !m.world.IsMap())
     check.error("world", mark_of(m.world), "expected a map describing the virtual world");
+  m.calibration.reset(child(root, "calibration"));
+  if (m.calibration.IsDefined() && !m.calibration.IsNull() && !m.calibration.IsMap())
+    check.error("calibration", mark_of(m.calibration),
+                "expected a map of calibration settings (docs/calibration.md)");
 }
 
 // Converts one YAML value to the declared type, or explains why it cannot.

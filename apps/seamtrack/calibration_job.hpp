@@ -1,0 +1,59 @@
+// `seamtrack calibrate`: the paper's calibration on a cell. Plan the poses over the plate, scan it
+// from each, detect and index the cones (the detector plugin), solve all 24 parameters (the
+// optimiser plugin), re-detect with the refined parameters and solve again until the
+// observations stop changing; then write the calibration (only when it is good), the report and
+// the history entry. Design: docs/calibration.md.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
+
+#include "cell_session.hpp"
+#include "output.hpp"
+#include "seamtrack/model.hpp"
+#include "seamtrack/pose.hpp"
+
+namespace seamtrack::cli {
+
+// The manifest's `calibration:` section.
+struct CalibrationSettings {
+  std::string detector;                // detector id; empty: the cell's only detector
+  std::string optimiser;               // optimiser id; empty: the first that accepts the problem
+  Pose plate_pose = Pose::Identity();  // approximate plate frame in the robot base
+  bool plate_pose_given = false;
+  double distance_mm = 60;  // the paper's -60 / 0 / +60 mm, clipped to the sensor's range
+  double tilt_deg = 10;     // the paper's +-10 deg about X and Y of the plate
+  double speed_mm_s = 30;
+  int holdout_poses = 4;  // virtual cell: extra poses for evaluation only
+  double dev_threshold_mm = 0.1;
+  int max_rounds = 4;  // detect + solve rounds
+  bool priors = true;  // principal point, L and alpha about the datasheet within its tolerances
+};
+
+// Reads the section (absent: defaults); every problem is reported with its key path.
+Result<CalibrationSettings> parse_calibration_settings(const YAML::Node& section);
+
+// One scan pass of the plan, in the plate frame: the sensor frame at both ends.
+struct PlannedPose {
+  std::string name;  // "d-60 level", "d+0 rx+10", ...
+  double distance_mm = 0, rx_deg = 0, ry_deg = 0;
+  Pose sensor_from = Pose::Identity(), sensor_to = Pose::Identity();  // plate frame
+  bool holdout = false;
+};
+
+// The 15 poses (3 distances x level, +-tilt about X, +-tilt about Y), passes along X over the
+// plate through the large holes, plus `holdout` extra poses.
+std::vector<PlannedPose> plan_calibration_poses(const Eigen::Vector2d& plate_size_mm,
+                                                double centre_y_mm, double near_mm, double far_mm,
+                                                double tilt_deg, int holdout);
+
+// Runs the whole calibration; `out_dir` gets calibration.json (when accepted), the report and
+// history.sqlite. Returns the JSON result of the acceptance interface.
+Result<nlohmann::json> run_calibration(CellSession& session, const CalibrationSettings& settings,
+                                       const std::filesystem::path& out_dir, const Output& out);
+
+}  // namespace seamtrack::cli

@@ -1,0 +1,24 @@
+# The algorithm is a static library so that its unit tests need no plugin loading.
+find_package(Ceres REQUIRED)
+add_library(calibration-lm-core STATIC
+  least_squares.cpp
+  lm_calibration.cpp
+  observability.cpp
+  outlier_rule.cpp)
+target_include_directories(calibration-lm-core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(calibration-lm-core PUBLIC seamtrack::sdk Ceres::ceres)
+set_target_properties(calibration-lm-core PROPERTIES CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+
+seamtrack_add_plugin(calibration-lm SOURCES calibration_lm.cpp)
+target_link_libraries(calibration-lm PRIVATE calibration-lm-core)
+
+if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
+  add_executable(calibration_lm_tests
+    synthetic_plate.cpp
+    lm_calibration_test.cpp
+    observability_test.cpp
+    outlier_rule_test.cpp)
+  target_link_libraries(calibration_lm_tests PRIVATE calibration-lm-core GTest::gtest_main)
+  gtest_discover_tests(calibration_lm_tests DISCOVERY_TIMEOUT 60)
+endif()

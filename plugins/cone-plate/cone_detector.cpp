@@ -1,0 +1,506 @@
+#include "cone_detector.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <optional>
+
+#include <fmt/format.h>
+#include <Eigen/Eigenvalues>
+#include <opencv2/imgproc.hpp>
+
+namespace seamtrack::cone_plate {
+namespace {
+
+constexpr int kNoPoint = -1;
+
+double median(std::vector<double> values) {
+  if (values.empty()) return 0;
+  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), middle, values.end());
+  return *middle;
+}
+
+// 1.4826 x the median absolute deviation from the median: sigma for Gaussian data.
+double robust_sigma(const std::vector<double>& values) {
+  const double m = median(values);
+  std::vector<double> deviations(values.size());
+  for (std::size_t i = 0; i < values.size(); ++i) deviations[i] = std::abs(values[i] - m);
+  return 1.4826 * median(std::move(deviations));
+}
+
+// The scan's points in the base frame on a grid of profiles (rows) by image columns.
+struct PointGrid {
+  int rows = 0, cols = 0;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<int> cell;                  // rows x cols: index into points, or kNoPoint
+  std::vector<std::pair<int, int>> span;  // per row: first and last column with a point
+  [[nodiscard]] int at(int r, int c) const { return cell[std::size_t(r) * std::size_t(cols) + c]; }
+};
+
+PointGrid base_points(const Scan& scan, const model::Parameters& p) {
+  const model::Triangulator model(p);
+  const Pose hand_eye = model::hand_eye_pose(p);
+  PointGrid g;
+  g.rows = static_cast<int>(scan.profiles.size());
+  for (const Profile& profile : scan.profiles)
+    for (const ProfilePoint& point : profile.points)
+      g.cols = std::max(g.cols, static_cast<int>(std::lround(point.u)) + 1);
+  std::size_t total = 0;
+  for (const Profile& profile : scan.profiles) total += profile.points.size();
+  g.points.reserve(total);
+  g.cell.assign(std::size_t(g.rows) * std::size_t(g.cols), kNoPoint);
+  g.span.assign(std::size_t(g.rows), {g.cols, -1});
+  for (int r = 0; r < g.rows; ++r) {
+    const Profile& profile = scan.profiles[std::size_t(r)];
+    const Pose sensor_in_base = scan.poses[std::size_t(r)].pose * hand_eye;
+    for (std::size_t k = 0; k < profile.points.size(); ++k) {
+      const ProfilePoint& point = profile.points[k];
+      const int c = static_cast<int>(std::lround(point.u));
+      if (c < 0) continue;
+      const Eigen::Vector3d local =
+          profile.has_3d() ? profile.sensor_points[k] : model.sensor_point(point.u, point.v);
+      if (!local.allFinite()) continue;
+      g.cell[std::size_t(r) * std::size_t(g.cols) + c] = static_cast<int>(g.points.size());
+      g.points.push_back(sensor_in_base * local);
+      auto& [first, last] = g.span[std::size_t(r)];
+      first = std::min(first, c);
+      last = std::max(last, c);
+    }
+  }
+  return g;
+}
+
+struct Plane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ(), point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d e1 = Eigen::Vector3d::UnitX(), e2 = Eigen::Vector3d::UnitY();
+  double sigma = 0;
+  [[nodiscard]] double height(const Eigen::Vector3d& x) const { return normal.dot(x - point); }
+  [[nodiscard]] Eigen::Vector2d in_plane(const Eigen::Vector3d& x) const {
+    return {e1.dot(x - point), e2.dot(x - point)};
+  }
+  [[nodiscard]] Eigen::Vector3d at(const Eigen::Vector2d& q) const {
+    return point + q.x() * e1 + q.y() * e2;
+  }
+};
+
+// Least-squares plane through the selected points.
+std::optional<Plane> fit_plane(const std::vector<Eigen::Vector3d>& points,
+                               const std::vector<char>& keep, const Eigen::Vector3d& toward) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (keep[i]) mean += points[i], ++n;
+  if (n < 3) return std::nullopt;
+  mean /= double(n);
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (keep[i]) scatter += (points[i] - mean) * (points[i] - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
+  Plane plane;
+  plane.point = mean;
+  plane.normal = eigen.eigenvectors().col(0);
+  if (plane.normal.dot(toward) < 0) plane.normal = -plane.normal;
+  plane.e1 = eigen.eigenvectors().col(2);
+  plane.e2 = plane.normal.cross(plane.e1);
+  return plane;
+}
+
+// The top surface: a plane fitted to the points that stay within a shrinking band about it, so
+// that the holes, the floor beyond the plate and stray points drop out.
+std::optional<Plane> top_surface(const PointGrid& all, const Eigen::Vector3d& toward_sensor) {
+  // A plane has three degrees of freedom: every 8th point fits it as well as all of them.
+  struct Sample {
+    std::vector<Eigen::Vector3d> points;
+  } g;
+  for (std::size_t i = 0; i < all.points.size(); i += 8) g.points.push_back(all.points[i]);
+  std::vector<char> keep(g.points.size(), 1);
+  // The first guess: square to the sensor's view (the plate faces the sensor within some 20 deg).
+  std::optional<Plane> plane = Plane{};
+  plane->normal = toward_sensor.normalized();
+  plane->point = g.points.empty() ? Eigen::Vector3d::Zero() : g.points.front();
+  if (g.points.size() < 3) return std::nullopt;
+  // Start from the level of the highest points, so that a floor beside the plate (seen by more of
+  // the line than the plate) does not win: the 85th percentile of the heights is on the top
+  // surface whenever the plate fills more than 15 % of the scan.
+  std::vector<double> heights(g.points.size());
+  for (std::size_t i = 0; i < g.points.size(); ++i) heights[i] = plane->height(g.points[i]);
+  std::nth_element(heights.begin(), heights.begin() + std::ptrdiff_t(heights.size() * 85 / 100),
+                   heights.end());
+  const double top = heights[heights.size() * 85 / 100];
+  for (std::size_t i = 0; i < g.points.size(); ++i)
+    keep[i] = std::abs(plane->height(g.points[i]) - top) < 4.0;
+  for (double band : {2.0, 1.0, 0.5, 0.25, 0.1, 0.0, 0.0, -1.0}) {
+    plane = fit_plane(g.points, keep, toward_sensor);
+    if (!plane) return std::nullopt;
+    heights.clear();
+    for (std::size_t i = 0; i < g.points.size(); ++i)
+      if (keep[i]) heights.push_back(plane->height(g.points[i]));
+    plane->sigma = robust_sigma(heights);
+    if (band < 0) break;  // the last fit, with the band of 4 sigma
+    const double limit = band > 0 ? band : std::max(4.0 * plane->sigma, 0.005);
+    for (std::size_t i = 0; i < g.points.size(); ++i)
+      keep[i] = std::abs(plane->height(g.points[i])) < limit;
+  }
+  return plane;
+}
+
+struct Region {
+  std::vector<int> point_indices;
+  bool touches_edge = false;
+  int first_row = 0, last_row = 0;
+};
+
+// Connected regions of points below the top surface by more than the threshold (8-connected on
+// the profile x column grid, after closing one-cell gaps), each flagged when it reaches the
+// first or last profile or an end of the laser line.
+std::vector<Region> hole_regions(const PointGrid& g, const Plane& plane, double threshold) {
+  cv::Mat mask(g.rows, g.cols, CV_8U, cv::Scalar(0));
+  for (int r = 0; r < g.rows; ++r)
+    for (int c = 0; c < g.cols; ++c)
+      if (const int k = g.at(r, c);
+          k != kNoPoint && plane.height(g.points[std::size_t(k)]) < -threshold)
+        mask.at<unsigned char>(r, c) = 255;
+  cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+  cv::Mat labels;
+  const int count = cv::connectedComponents(mask, labels, 8, CV_32S);
+  std::vector<Region> regions(std::size_t(std::max(count - 1, 0)));
+  for (auto& region : regions) region.first_row = g.rows, region.last_row = -1;
+  for (int r = 0; r < g.rows; ++r) {
+    const auto [first, last] = g.span[std::size_t(r)];
+    for (int c = 0; c < g.cols; ++c) {
+      const int label = labels.at<int>(r, c);
+      if (label == 0) continue;
+      Region& region = regions[std::size_t(label - 1)];
+      region.first_row = std::min(region.first_row, r);
+      region.last_row = std::max(region.last_row, r);
+      if (r == 0 || r == g.rows - 1 || c <= first + 1 || c >= last - 1) region.touches_edge = true;
+      const int k = g.at(r, c);
+      if (k != kNoPoint && plane.height(g.points[std::size_t(k)]) < -threshold)
+        region.point_indices.push_back(k);
+    }
+  }
+  return regions;
+}
+
+struct ConeFit {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  double radius = 0;  // at the top surface
+  double rms = 0;
+  int points = 0;
+};
+
+// A cone of known half-angle beta with its axis along the surface normal: a wall point at plane
+// position q and depth d below the surface lies at |q - c| = r - d tan(beta). Gauss-Newton for
+// the centre c and the opening radius r, then once more without the points beyond 3 rms.
+std::optional<ConeFit> fit_cone(const std::vector<Eigen::Vector2d>& q, const std::vector<double>& d,
+                                double tan_beta, double radius_guess) {
+  if (q.size() < 6) return std::nullopt;
+  ConeFit fit;
+  double weight = 0;
+  for (std::size_t i = 0; i < q.size(); ++i) fit.centre += d[i] * q[i], weight += d[i];
+  if (weight <= 0) return std::nullopt;
+  fit.centre /= weight;
+  fit.radius = radius_guess;
+  std::vector<char> use(q.size(), 1);
+  for (int round = 0; round < 2; ++round) {
+    for (int iteration = 0; iteration < 12; ++iteration) {
+      Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+      for (std::size_t i = 0; i < q.size(); ++i) {
+        if (!use[i]) continue;
+        const Eigen::Vector2d offset = q[i] - fit.centre;
+        const double distance = offset.norm();
+        if (distance < 1e-6) continue;
+        const double e = distance - fit.radius + d[i] * tan_beta;
+        const Eigen::Vector3d jacobian(-offset.x() / distance, -offset.y() / distance, -1.0);
+        normal += jacobian * jacobian.transpose();
+        rhs -= jacobian * e;
+      }
+      const Eigen::Vector3d step = normal.ldlt().solve(rhs);
+      if (!step.allFinite()) return std::nullopt;
+      fit.centre += step.head<2>();
+      fit.radius += step.z();
+      if (step.norm() < 1e-7) break;
+    }
+    double sum = 0;
+    int n = 0;
+    std::vector<double> residuals(q.size());
+    for (std::size_t i = 0; i < q.size(); ++i) {
+      residuals[i] = (q[i] - fit.centre).norm() - fit.radius + d[i] * tan_beta;
+      if (use[i]) sum += residuals[i] * residuals[i], ++n;
+    }
+    fit.rms = std::sqrt(sum / std::max(n, 1));
+    fit.points = n;
+    if (round == 0)
+      for (std::size_t i = 0; i < q.size(); ++i)
+        use[i] = std::abs(residuals[i]) <= std::max(3.0 * fit.rms, 1e-3);
+  }
+  return fit;
+}
+
+// Where the laser plane (X_S = 0) crossed a base-frame point: the fractional profile index, the
+// interpolated flange pose there, and the point's image position through the inverse model.
+bool locate_in_scan(const Scan& scan, const model::Parameters& p, const Pose& hand_eye,
+                    int first_row, int last_row, DetectedHole& hole) {
+  const int rows = static_cast<int>(scan.poses.size());
+  auto x_at = [&](int r) {
+    return ((scan.poses[std::size_t(r)].pose * hand_eye).inverse() * hole.centre_base).x();
+  };
+  const int from = std::max(first_row - 3, 0), to = std::min(last_row + 3, rows - 1);
+  for (int r = from; r < to; ++r) {
+    const double x0 = x_at(r), x1 = x_at(r + 1);
+    if ((x0 > 0) == (x1 > 0) && x0 != 0) continue;
+    const double s = x0 / (x0 - x1);
+    hole.profile = r + s;
+    hole.flange_in_base =
+        interpolate(scan.poses[std::size_t(r)].pose, scan.poses[std::size_t(r + 1)].pose, s);
+    Eigen::Vector3d local = (hole.flange_in_base * hand_eye).inverse() * hole.centre_base;
+    local.x() = 0;  // on the laser plane (the interpolation leaves nanometres)
+    const auto image = model::image_point(p, local);
+    if (!image) return false;
+    hole.u_px = image->x();
+    hole.v_px = image->y();
+    return true;
+  }
+  return false;
+}
+
+struct LargeTriple {
+  int origin = -1, x = -1, y = -1;
+};
+
+// The origin, +X and +Y large holes: the pair at x_offset rasters and the pair at y_offset
+// rasters that share a hole, at a right angle.
+std::optional<LargeTriple> find_large_triple(const std::vector<DetectedHole>& holes,
+                                             const std::vector<int>& large,
+                                             const world::ConePlate& plate) {
+  const double raster = plate.raster_mm();
+  const double dx = plate.geometry().x_offset * raster, dy = plate.geometry().y_offset * raster;
+  std::optional<LargeTriple> best;
+  double best_score = 1e9;
+  for (int o : large)
+    for (int a : large)
+      for (int b : large) {
+        if (o == a || o == b || a == b) continue;
+        const Eigen::Vector3d va =
+            holes[std::size_t(a)].centre_base - holes[std::size_t(o)].centre_base;
+        const Eigen::Vector3d vb =
+            holes[std::size_t(b)].centre_base - holes[std::size_t(o)].centre_base;
+        const double ea = std::abs(va.norm() / dx - 1), eb = std::abs(vb.norm() / dy - 1);
+        const double cosine = std::abs(va.normalized().dot(vb.normalized()));
+        if (ea > 0.1 || eb > 0.1 || cosine > 0.1) continue;
+        const double score = ea + eb + cosine;
+        if (score < best_score) best_score = score, best = LargeTriple{o, a, b};
+      }
+  return best;
+}
+
+}  // namespace
+
+std::string_view to_string(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::indexed:
+      return "indexed";
+    case Verdict::partial:
+      return "partial";
+    case Verdict::not_a_hole:
+      return "not a hole";
+    case Verdict::too_few_points:
+      return "too few points";
+    case Verdict::poor_fit:
+      return "poor fit";
+    case Verdict::wrong_size:
+      return "wrong size";
+    case Verdict::off_grid:
+      return "off the grid";
+    case Verdict::ambiguous:
+      return "ambiguous";
+    case Verdict::outside_plate:
+      return "outside the plate";
+    case Verdict::size_mismatch:
+      return "size does not match the plate file";
+    case Verdict::not_indexed:
+      return "not indexed";
+  }
+  return "?";
+}
+
+int ScanDetection::count(Verdict verdict) const {
+  return static_cast<int>(std::count_if(holes.begin(), holes.end(),
+                                        [&](const auto& h) { return h.verdict == verdict; }));
+}
+
+ScanDetection detect_cones(const world::ConePlate& plate, const Scan& scan,
+                           const model::Parameters& p, const DetectorOptions& options) {
+  ScanDetection result;
+  if (scan.profiles.empty() || scan.poses.size() != scan.profiles.size()) {
+    result.message = scan.profiles.empty() ? "the scan has no profiles"
+                                           : "the scan has no robot pose for every profile";
+    return result;
+  }
+  const PointGrid grid = base_points(scan, p);
+  const Pose hand_eye = model::hand_eye_pose(p);
+  // The sensor looks along +Z_S: the surface normal toward the sensor is -Z_S.
+  const Eigen::Vector3d toward_sensor = -(scan.poses.front().pose * hand_eye).linear().col(2);
+  const auto plane = top_surface(grid, toward_sensor);
+  if (!plane || grid.points.size() < 100) {
+    result.message = fmt::format("only {} points: the plate is not in view", grid.points.size());
+    return result;
+  }
+  result.plane_normal = plane->normal;
+  result.plane_point = plane->point;
+  result.surface_sigma_mm = plane->sigma;
+
+  const double tan_beta = std::tan(plate.beta_rad());
+  const double small_radius = plate.hole_diameter_mm() / 2;
+  const double large_radius = plate.large_hole_diameter_mm() / 2;
+  const double bore_radius = plate.bore_diameter_mm() / 2;
+  const double small_depth = (small_radius - bore_radius) / tan_beta;
+  const double threshold = options.threshold_mm > 0
+                               ? options.threshold_mm
+                               : std::clamp(6.0 * plane->sigma, 0.03, 0.3 * small_depth);
+  const double max_rms =
+      options.max_fit_rms_mm > 0 ? options.max_fit_rms_mm : std::max(4.0 * plane->sigma, 0.02);
+  result.threshold_mm = threshold;
+
+  const std::vector<Region> regions = hole_regions(grid, *plane, threshold);
+  std::vector<int> large;
+  for (const Region& region : regions) {
+    if (region.point_indices.size() < 4) continue;  // a speck of noise, not worth a verdict
+    DetectedHole hole;
+    std::vector<Eigen::Vector2d> q;
+    std::vector<double> d;
+    q.reserve(region.point_indices.size());
+    d.reserve(region.point_indices.size());
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (int k : region.point_indices) {
+      const Eigen::Vector3d& x = grid.points[std::size_t(k)];
+      q.push_back(plane->in_plane(x));
+      d.push_back(-plane->height(x));
+      mean += q.back();
+    }
+    mean /= double(q.size());
+    double extent = 0, deepest = 0;
+    for (std::size_t i = 0; i < q.size(); ++i)
+      extent = std::max(extent, (q[i] - mean).norm()), deepest = std::max(deepest, d[i]);
+    hole.centre_base = plane->at(mean);
+    if (extent > 1.5 * large_radius || deepest > 1.5 * large_radius / tan_beta + 1.0) {
+      hole.verdict = Verdict::not_a_hole;
+      result.holes.push_back(hole);
+      continue;
+    }
+    if (region.touches_edge) {
+      hole.verdict = Verdict::partial;
+      result.holes.push_back(hole);
+      continue;
+    }
+    // Fit with the points above the regular cone's bottom first, classify, then refit with the
+    // depth range of its class (the bore's wall below the cone is not on the cone).
+    auto fit_within = [&](double max_depth, double radius_guess) {
+      std::vector<Eigen::Vector2d> qs;
+      std::vector<double> ds;
+      for (std::size_t i = 0; i < q.size(); ++i)
+        if (d[i] <= max_depth) qs.push_back(q[i]), ds.push_back(d[i]);
+      return fit_cone(qs, ds, tan_beta, radius_guess);
+    };
+    auto fit = fit_within(0.95 * small_depth, small_radius);
+    if (fit) {
+      hole.large = std::abs(fit->radius - large_radius) < std::abs(fit->radius - small_radius);
+      if (hole.large)
+        fit = fit_within(0.95 * (large_radius - bore_radius) / tan_beta, large_radius);
+    }
+    if (!fit || fit->points < options.min_wall_points) {
+      hole.verdict = Verdict::too_few_points;
+      hole.wall_points = fit ? fit->points : 0;
+      result.holes.push_back(hole);
+      continue;
+    }
+    hole.centre_base = plane->at(fit->centre);
+    hole.diameter_mm = 2 * fit->radius;
+    hole.fit_rms_mm = fit->rms;
+    hole.wall_points = fit->points;
+    const double nominal = hole.large ? large_radius : small_radius;
+    if (fit->rms > max_rms) {
+      hole.verdict = Verdict::poor_fit;
+    } else if (std::abs(fit->radius / nominal - 1) > options.size_tolerance) {
+      hole.verdict = Verdict::wrong_size;
+    } else if (!locate_in_scan(scan, p, hand_eye, region.first_row, region.last_row, hole)) {
+      hole.verdict = Verdict::partial;
+    } else {
+      hole.verdict = Verdict::not_indexed;
+      if (hole.large) large.push_back(static_cast<int>(result.holes.size()));
+    }
+    result.holes.push_back(hole);
+  }
+
+  const auto triple = find_large_triple(result.holes, large, plate);
+  const int measured = result.count(Verdict::not_indexed);
+  if (!triple) {
+    result.message = fmt::format(
+        "{} cones measured, but the three large holes (an L of {} and {} rasters) were not found "
+        "among the {} large ones: nothing indexed",
+        measured, plate.geometry().x_offset, plate.geometry().y_offset, large.size());
+    return result;
+  }
+  // The grid: origin, X toward the second large hole, Y toward the third (right-handed with the
+  // normal toward the sensor), each scaled by the measured spacing of the large holes.
+  const Eigen::Vector3d origin = result.holes[std::size_t(triple->origin)].centre_base;
+  const Eigen::Vector3d to_x = result.holes[std::size_t(triple->x)].centre_base - origin;
+  const Eigen::Vector3d to_y = result.holes[std::size_t(triple->y)].centre_base - origin;
+  const Eigen::Vector3d x_axis = (to_x - to_x.dot(plane->normal) * plane->normal).normalized();
+  const Eigen::Vector3d y_axis = plane->normal.cross(x_axis);
+  if (to_y.dot(y_axis) < 0) {
+    result.message =
+        "the large holes are mirrored (the third is on -Y): check the plate file's x_offset and "
+        "y_offset, or the sensor's hand-eye orientation";
+    return result;
+  }
+  const double raster = plate.raster_mm();
+  const double x_pitch = x_axis.dot(to_x) / plate.geometry().x_offset;
+  const double y_pitch = y_axis.dot(to_y) / plate.geometry().y_offset;
+  const world::ConePlate::GridIndex o = plate.geometry().origin();
+  const Eigen::Vector2i count = plate.hole_count();
+  std::vector<int> owner(std::size_t(count.x() * count.y()), -1);
+  for (std::size_t h = 0; h < result.holes.size(); ++h) {
+    DetectedHole& hole = result.holes[h];
+    if (hole.verdict != Verdict::not_indexed) continue;
+    const Eigen::Vector3d rel = hole.centre_base - origin;
+    const double gx = x_axis.dot(rel) / x_pitch, gy = y_axis.dot(rel) / y_pitch;
+    const int di = static_cast<int>(std::lround(gx)), dj = static_cast<int>(std::lround(gy));
+    hole.grid_offset_mm = std::hypot(gx - di, gy - dj) * raster;
+    hole.i = o.i + di;
+    hole.j = o.j + dj;
+    if (hole.grid_offset_mm > options.grid_tolerance * raster) {
+      hole.verdict = Verdict::off_grid;
+    } else if (hole.i < 0 || hole.j < 0 || hole.i >= count.x() || hole.j >= count.y()) {
+      hole.verdict = Verdict::outside_plate;
+    } else {
+      const world::ConePlate::ReferenceHole& reference = plate.hole(hole.i, hole.j);
+      if (reference.large != hole.large) {
+        hole.verdict = Verdict::size_mismatch;
+        continue;
+      }
+      hole.reference_mm = reference.centre;
+      int& slot = owner[std::size_t(hole.j * count.x() + hole.i)];
+      if (slot >= 0) {
+        result.holes[std::size_t(slot)].verdict = Verdict::ambiguous;
+        hole.verdict = Verdict::ambiguous;
+      } else {
+        slot = static_cast<int>(h);
+        hole.verdict = Verdict::indexed;
+      }
+    }
+  }
+  result.indexed = true;
+  std::string rejected;
+  for (Verdict v : {Verdict::partial, Verdict::not_a_hole, Verdict::too_few_points,
+                    Verdict::poor_fit, Verdict::wrong_size, Verdict::off_grid, Verdict::ambiguous,
+                    Verdict::outside_plate, Verdict::size_mismatch})
+    if (const int n = result.count(v)) rejected += fmt::format(", {} {}", n, to_string(v));
+  result.message = fmt::format("{} cones indexed{}; surface sigma {:.4f} mm, threshold {:.3f} mm",
+                               result.count(Verdict::indexed), rejected, plane->sigma, threshold);
+  return result;
+}
+
+}  // namespace seamtrack::cone_plate

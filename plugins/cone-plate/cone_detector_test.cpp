@@ -1,0 +1,177 @@
+// The cone detector on scans rendered by the virtual cell's renderer (profile mode): every indexed
+// centre must be the right hole, and its observation (u, v, pose) must map back onto its
+// reference point through the true parameters.
+#include "cone_detector.hpp"
+
+#include <gtest/gtest.h>
+
+#include "seamtrack/virtual/renderer.hpp"
+#include "seamtrack/virtual/world.hpp"
+#include "seamtrack/world/scene.hpp"
+
+namespace seamtrack::cone_plate {
+namespace {
+
+using virtual_cell::NoiseModel;
+
+std::shared_ptr<const world::ConePlate> plate(const std::string& name) {
+  auto scene = world::load_scene(name);
+  EXPECT_TRUE(scene) << scene.error().message;
+  return std::dynamic_pointer_cast<const world::ConePlate>(*scene);
+}
+
+// The true sensor with the user frame at the identity: the plate frame is the base frame.
+model::Parameters truth() {
+  model::Parameters p = virtual_cell::perturbed_sensor(virtual_cell::virtual_head_datasheet(), 3);
+  model::set_user_frame_pose(p, Pose::Identity());
+  return p;
+}
+
+// A level pass along +X at height `height_mm` above the working point, through y = `y_mm`,
+// rendered with `noise`: one profile every `step_mm`.
+Scan scan_pass(const std::shared_ptr<const world::ConePlate>& scene, const model::Parameters& t,
+               double y_mm, double height_mm = 0, double step_mm = 0.2,
+               const NoiseModel& noise = NoiseModel::none()) {
+  const virtual_cell::LaserRenderer renderer(scene, t, virtual_cell::CameraSettings{}, noise, 5);
+  const Pose flange_from_sensor = model::hand_eye_pose(t).inverse();
+  const double half = scene->geometry().size_mm.x() / 2 + 4;
+  Scan scan;
+  std::vector<virtual_cell::StripeColumn> columns;
+  std::uint64_t frame = 0;
+  for (double x = -half; x <= half; x += step_mm, ++frame) {
+    Pose sensor = Pose::Identity();
+    sensor.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();  // X along travel, Z down
+    sensor.translation() = Eigen::Vector3d(x, y_mm, height_mm);
+    renderer.trace(sensor, columns);
+    Profile profile;
+    profile.frame_id = frame;
+    renderer.profile(columns, frame, profile.points);
+    scan.profiles.push_back(std::move(profile));
+    scan.poses.push_back({Timestamp{}, sensor * flange_from_sensor});
+  }
+  return scan;
+}
+
+// The distance of an observation's point, measured through the parameters `p`, from its
+// reference.
+double observation_error(const model::Parameters& p, const DetectedHole& h) {
+  return (model::user_point(p.data(), h.flange_in_base, h.u_px, h.v_px) - h.reference_mm).norm();
+}
+
+TEST(ConeDetector, IndexesEverySmallPlateConeInViewAndItsObservationMapsOntoTheReference) {
+  const auto small = plate("cone-plate-small");
+  const model::Parameters t = truth();
+  const ScanDetection d = detect_cones(*small, scan_pass(small, t, 0.0), t);
+  ASSERT_TRUE(d.indexed) << d.message;
+  // The line (about 120 mm at the working distance) spans the plate: all 437 holes.
+  EXPECT_EQ(d.count(Verdict::indexed), 437) << d.message;
+  double worst = 0;
+  for (const DetectedHole& h : d.holes) {
+    if (h.verdict != Verdict::indexed) continue;
+    // The right hole: its measured centre is on the true one.
+    EXPECT_LT((h.centre_base - small->hole(h.i, h.j).centre).norm(), 0.02) << h.i << "," << h.j;
+    worst = std::max(worst, observation_error(t, h));
+  }
+  EXPECT_LT(worst, 0.02);
+  EXPECT_LT(d.surface_sigma_mm, 0.001);
+}
+
+// The lowest y the laser line reaches in a scan (the plate frame is the base frame here).
+double line_end_y(const Scan& scan, const model::Parameters& p) {
+  const model::Triangulator model(p);
+  const Pose hand_eye = model::hand_eye_pose(p);
+  double end = 1e9;
+  for (std::size_t k = 0; k < scan.profiles.size(); ++k)
+    for (const ProfilePoint& point : scan.profiles[k].points) {
+      const Eigen::Vector3d x =
+          scan.poses[k].pose * (hand_eye * model.sensor_point(point.u, point.v));
+      if (x.z() > -1) end = std::min(end, x.y());  // on the plate, not the floor
+    }
+  return end;
+}
+
+TEST(ConeDetector, RejectsTheHolesTheLineEndCuts) {
+  const auto small = plate("cone-plate-small");
+  const model::Parameters t = truth();
+  // Shift the pass so that the line ends on the centres of the row at y = -12 mm.
+  const double y = 50.0 - (line_end_y(scan_pass(small, t, 50.0), t) + 12.0);
+  const Scan scan = scan_pass(small, t, y);
+  ASSERT_NEAR(line_end_y(scan, t), -12.0, 0.5);
+  const ScanDetection d = detect_cones(*small, scan, t);
+  ASSERT_TRUE(d.indexed) << d.message;
+  EXPECT_GE(d.count(Verdict::partial), 20) << d.message;
+  // What is indexed is whole: the rows from y = -8 mm up, 12 rows of 23.
+  EXPECT_EQ(d.count(Verdict::indexed), 12 * 23) << d.message;
+  for (const DetectedHole& h : d.holes)
+    if (h.verdict == Verdict::indexed) EXPECT_GT(h.centre_base.y(), -8.5) << h.j;
+}
+
+TEST(ConeDetector, IndexesTheLargePlate) {
+  const auto large = plate("cone-plate-large");
+  const model::Parameters t = truth();
+  const ScanDetection d = detect_cones(*large, scan_pass(large, t, 15.0, 0, 0.5), t);
+  ASSERT_TRUE(d.indexed) << d.message;
+  EXPECT_GE(d.count(Verdict::indexed), 30) << d.message;
+  for (const DetectedHole& h : d.holes)
+    if (h.verdict == Verdict::indexed) {
+      EXPECT_LT(observation_error(t, h), 0.03) << h.i << "," << h.j;
+    }
+}
+
+TEST(ConeDetector, IndexesCorrectlyWithTheDatasheetInsteadOfTheTruth) {
+  const auto small = plate("cone-plate-small");
+  const model::Parameters t = truth();
+  model::Parameters nominal = virtual_cell::virtual_head_datasheet();
+  const ScanDetection d = detect_cones(*small, scan_pass(small, t, 0.0), nominal);
+  ASSERT_TRUE(d.indexed) << d.message;
+  EXPECT_EQ(d.count(Verdict::indexed), 437) << d.message;
+  double worst = 0;
+  for (const DetectedHole& h : d.holes)
+    if (h.verdict == Verdict::indexed) worst = std::max(worst, observation_error(t, h));
+  // The centre is found in a slightly distorted copy of the plate; through the truth the
+  // observation still lands close to its hole, which the re-detection then tightens.
+  EXPECT_LT(worst, 0.15);
+}
+
+TEST(ConeDetector, NoiseMovesTheCentresByHundredthsOfAMillimetre) {
+  const auto small = plate("cone-plate-small");
+  const model::Parameters t = truth();
+  const ScanDetection d =
+      detect_cones(*small, scan_pass(small, t, 0.0, 0, 0.2, NoiseModel::paper()), t);
+  ASSERT_TRUE(d.indexed) << d.message;
+  EXPECT_GE(d.count(Verdict::indexed), 240) << d.message;
+  double sum = 0;
+  int n = 0;
+  for (const DetectedHole& h : d.holes)
+    if (h.verdict == Verdict::indexed) sum += std::pow(observation_error(t, h), 2), ++n;
+  EXPECT_LT(std::sqrt(sum / n), 0.02);
+}
+
+TEST(ConeDetector, RefusesToIndexWithoutTheThreeLargeHoles) {
+  const auto small = plate("cone-plate-small");
+  const model::Parameters t = truth();
+  const ScanDetection d = detect_cones(*small, scan_pass(small, t, -75.0), t);
+  EXPECT_FALSE(d.indexed);
+  EXPECT_EQ(d.count(Verdict::indexed), 0);
+  EXPECT_NE(d.message.find("three large holes"), std::string::npos) << d.message;
+}
+
+TEST(ConeDetector, APlateFileThatDoesNotMatchTheScanIndexesNothingOrLittle) {
+  const auto small = plate("cone-plate-small");
+  const model::Parameters t = truth();
+  const Scan scan = scan_pass(small, t, 0.0);
+  // The large plate's file on the small plate's scan: no hole has its sizes.
+  const ScanDetection d = detect_cones(*plate("cone-plate-large"), scan, t);
+  EXPECT_EQ(d.count(Verdict::indexed), 0) << d.message;
+}
+
+TEST(ConeDetector, AScanWithoutThePlateSaysSo) {
+  const auto small = plate("cone-plate-small");
+  const model::Parameters t = truth();
+  const ScanDetection d = detect_cones(*small, scan_pass(small, t, 300.0), t);
+  EXPECT_FALSE(d.indexed);
+  EXPECT_FALSE(d.message.empty());
+}
+
+}  // namespace
+}  // namespace seamtrack::cone_plate
