@@ -75,7 +75,7 @@ bool has_warning(const ConeCalibrationProblem& problem, std::string_view text) {
 void print(const char* what, const ConeCalibrationProblem& problem, const Summary& summary) {
   const PredictionError e = prediction_error(problem.solution, problem.observations);
   std::printf(
-      "%s: %zu rows, %s; DEV %.6f mm, prediction error mean %.2e max %.2e mm, %d "
+      "%s: %zu rows, %s; DEV %.3g mm, prediction error mean %.2e max %.2e mm, %d "
       "evaluations, %zu warnings\n",
       what, problem.observations.size(), summary.brief_report().c_str(), problem.dev_mm, e.mean_mm,
       e.max_mm, problem.evaluations, problem.warnings.size());
@@ -100,10 +100,11 @@ const Solved& scattered_solved() {
 
 TEST(SyntheticPlate, IsExactForTheTruthAndSeenFromEveryPose) {
   const auto& table = exact_table();
-  EXPECT_GT(table.size(), 15u * 200);
+  // All 21 x 16 points from each of the 15 poses.
+  EXPECT_EQ(table.size(), 15u * 21 * 16);
   std::vector<int> per_scan(15, 0);
   for (const ReferenceObservation& o : table) ++per_scan.at(static_cast<std::size_t>(o.scan));
-  for (int scan = 0; scan < 15; ++scan) EXPECT_GT(per_scan[scan], 150) << "scan " << scan;
+  for (int scan = 0; scan < 15; ++scan) EXPECT_EQ(per_scan[scan], 21 * 16) << "scan " << scan;
   EXPECT_LT(mean_deviation_mm(synthetic::truth(), table), 1e-9);
   EXPECT_GT(mean_deviation_mm(synthetic::start(), table), 1.0);
 }
