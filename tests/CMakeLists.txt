@@ -46,10 +46,16 @@ add_dependencies(calibrate_tests seamtrack ${plugins})
 gtest_discover_tests(calibrate_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 900)
 
 # The conformance kit on every plugin the project builds, and on the good fixtures.
-foreach(plugin ${plugins} fixture-robot fixture-sensor fixture-optimiser)
+set(plain_plugins ${plugins})
+list(REMOVE_ITEM plain_plugins cone-plate)  # needs its required `plate`
+foreach(plugin ${plain_plugins} fixture-robot fixture-sensor fixture-optimiser)
   add_test(NAME conformance.${plugin}
            COMMAND seamtrack plugins --check $<TARGET_FILE:${plugin}>)
 endforeach()
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cone-plate-params.yaml "plate: cone-plate-small\n")
+add_test(NAME conformance.cone-plate
+         COMMAND seamtrack plugins --check $<TARGET_FILE:cone-plate>
+                 --params ${CMAKE_CURRENT_BINARY_DIR}/cone-plate-params.yaml)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/fixture-detector-params.yaml "threshold_dn: 20\n")
 add_test(NAME conformance.fixture-detector
          COMMAND seamtrack plugins --check $<TARGET_FILE:fixture-detector>

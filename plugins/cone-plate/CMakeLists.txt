@@ -16,3 +16,5 @@ if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
     GTest::gtest_main)
   gtest_discover_tests(cone_plate_tests DISCOVERY_TIMEOUT 60)
 endif()
+# Only the descriptor is exported (the linker otherwise adds _edata, _end and __bss_start here).
+target_link_options(cone-plate PRIVATE "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/exports.map")
