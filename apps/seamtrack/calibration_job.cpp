@@ -27,25 +27,14 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// One pose's scan: what the detector needs, kept for the re-detection rounds.
-struct PoseScan {
-  const PlannedPose* plan = nullptr;
-  Scan scan;
-};
+}  // namespace
 
-struct Observations {
-  std::vector<ReferenceObservation> rows;
-  std::vector<std::string> notes;  // per scan without observations: why
-  int rejected_cones = 0;
-};
-
-// The cone centres of every scan, as rows of the observation table.
 Result<Observations> observe(host::DetectorInstance& detector, std::vector<PoseScan>& scans,
                              const model::Parameters& p, bool holdout) {
   Observations result;
   for (std::size_t s = 0; s < scans.size(); ++s) {
     PoseScan& pose_scan = scans[s];
-    if (pose_scan.plan->holdout != holdout) continue;
+    if (pose_scan.plan.holdout != holdout) continue;
     pose_scan.scan.parameters = p;
     auto detection = detector.detect(pose_scan.scan);
     if (!detection) return detection.error();
@@ -78,10 +67,12 @@ Result<Observations> observe(host::DetectorInstance& detector, std::vector<PoseS
     }
     if (found == 0)
       result.notes.push_back(fmt::format("pose {} ({}): no cone indexed: {}", s + 1,
-                                         pose_scan.plan->name, detection->message));
+                                         pose_scan.plan.name, detection->message));
   }
   return result;
 }
+
+namespace {
 
 // The largest image-point change of the cones seen in both rounds, and how many were not.
 std::pair<double, std::size_t> observation_change(const std::vector<ReferenceObservation>& a,
@@ -225,6 +216,11 @@ std::vector<PlannedPose> plan_calibration_poses(const Eigen::Vector2d& plate_siz
     add(distance, 0, tilt_deg, false);
     add(distance, 0, -tilt_deg, false);
   }
+  // Every other pass the other way along X: a camera/robot time offset then shifts the plate
+  // forward in one and back in the next, instead of shifting the whole plate (which the user
+  // frame would absorb, leaving a hidden error along the travel).
+  for (std::size_t i = 1; i < plan.size(); i += 2)
+    std::swap(plan[i].sensor_from, plan[i].sensor_to);
   // Hold-out poses between the planned ones, tilted about both axes at once.
   const double h = tilt_deg / 2;
   const std::array<std::array<double, 3>, 8> extra = {{{-near_mm / 2, h, h},
@@ -240,8 +236,9 @@ std::vector<PlannedPose> plan_calibration_poses(const Eigen::Vector2d& plate_siz
   return plan;
 }
 
-Result<json> run_calibration(CellSession& session, const CalibrationSettings& settings,
-                             const fs::path& out_dir, const Output& out) {
+Result<CalibrationSetup> prepare_calibration(CellSession& session,
+                                             const CalibrationSettings& settings,
+                                             const Output& out) {
   host::Cell& cell = *session.cell;
   host::SensorInstance* sensor = cell.sensor();
   const auto* datasheet = sensor ? sensor->capability<SensorModel>() : nullptr;
@@ -284,10 +281,6 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
                         "of the plate frame in the robot base, [X, Y, Z, Rx, Ry, Rz]");
     plate_pose = session.world->scene_pose();  // the virtual cell: where the scene was put
   }
-  std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  if (ec) return make_error(ErrorCode::io, "cannot create the folder: " + ec.message(), out_dir);
-
   // The start: the datasheet with the plate's approximate pose as the user frame.
   model::Parameters start = datasheet->nominal_parameters();
   model::set_user_frame_pose(start, plate_pose);
@@ -311,7 +304,15 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
   // Scan.
   const auto scan_started = Clock::now();
   const Pose hand_eye = model::hand_eye_pose(start);
-  std::vector<PoseScan> scans;
+  CalibrationSetup setup;
+  setup.detector = detector;
+  setup.optimiser = optimiser;
+  setup.plate = plate;
+  setup.start = start;
+  setup.plan = plan;
+  setup.nearer_mm = near;
+  setup.farther_mm = far;
+  std::vector<PoseScan>& scans = setup.scans;
   for (std::size_t i = 0; i < plan.size(); ++i) {
     const PlannedPose& pose = plan[i];
     const PlannedPass pass = plan_pass(plate_pose * pose.sensor_from, plate_pose * pose.sensor_to,
@@ -319,7 +320,7 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
     auto scanned = scan_pass(session, pass);
     if (!scanned) return scanned.error();
     PoseScan& s = scans.emplace_back();
-    s.plan = &pose;
+    s.plan = pose;
     for (ScannedProfile& p : scanned->profiles) {
       s.scan.poses.push_back({p.profile.trigger_time, p.flange});
       s.scan.profiles.push_back(std::move(p.profile));
@@ -327,20 +328,46 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
     out.say("  scan {:2}/{}: {:<22} {} profiles", i + 1, plan.size(), pose.name,
             s.scan.profiles.size());
   }
-  const double scan_s = seconds_since(scan_started);
+  setup.scan_s = seconds_since(scan_started);
+  return setup;
+}
 
-  // Detect, solve, re-detect with the refined parameters, until the observations settle.
-  const auto processing_started = Clock::now();
+ConeCalibrationProblem calibration_problem(const CalibrationSetup& setup,
+                                           const CalibrationSettings& settings,
+                                           std::uint64_t seed) {
   ConeCalibrationProblem problem;
-  problem.start = start;
+  problem.start = setup.start;
   problem.dev_threshold_mm = settings.dev_threshold_mm;
-  problem.seed = session.world ? session.world->seed() : 1;
+  problem.seed = seed;
   if (settings.priors) {
     problem.prior_sigma[model::cu_px] = 20;
     problem.prior_sigma[model::cv_px] = 20;
-    problem.prior_sigma[model::l_mm] = 0.02 * start[model::l_mm];
+    problem.prior_sigma[model::l_mm] = 0.02 * setup.start[model::l_mm];
     problem.prior_sigma[model::alpha_deg] = 1.0;
   }
+  return problem;
+}
+
+Result<json> run_calibration(CellSession& session, const CalibrationSettings& settings,
+                             const fs::path& out_dir, const Output& out) {
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) return make_error(ErrorCode::io, "cannot create the folder: " + ec.message(), out_dir);
+  auto prepared = prepare_calibration(session, settings, out);
+  if (!prepared) return prepared.error();
+  CalibrationSetup& setup = *prepared;
+  host::DetectorInstance* detector = setup.detector;
+  host::OptimiserInstance* optimiser = setup.optimiser;
+  const auto& plate = setup.plate;
+  const model::Parameters& start = setup.start;
+  std::vector<PoseScan>& scans = setup.scans;
+  const double near = setup.nearer_mm, far = setup.farther_mm, scan_s = setup.scan_s;
+  host::SensorInstance* sensor = session.cell->sensor();
+
+  // Detect, solve, re-detect with the refined parameters, until the observations settle.
+  const auto processing_started = Clock::now();
+  ConeCalibrationProblem problem =
+      calibration_problem(setup, settings, session.world ? session.world->seed() : 1);
   model::Parameters current = start;
   Observations observed;
   Summary summary;
@@ -397,7 +424,7 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
     if (!problem.rejected.empty() && problem.rejected[i] != Rejection::none) {
       rejected_text.push_back(
           fmt::format("hole ({}, {}) in scan {} ({}): {:.3f} mm", o.hole_i, o.hole_j, o.scan + 1,
-                      scans[std::size_t(o.scan)].plan->name, problem.residuals_mm[i].norm()));
+                      scans[std::size_t(o.scan)].plan.name, problem.residuals_mm[i].norm()));
       continue;
     }
     used.push_back(problem.residuals_mm[i]);
@@ -515,7 +542,7 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
   std::vector<CloudPoint> cloud;
   const model::Triangulator model(problem.solution);
   for (std::size_t s = 0; s < scans.size(); ++s) {
-    if (scans[s].plan->holdout) continue;
+    if (scans[s].plan.holdout) continue;
     const Scan& scan = scans[s].scan;
     for (std::size_t k = 0; k < scan.profiles.size(); k += 3)
       for (std::size_t j = 0; j < scan.profiles[k].points.size(); j += 3) {

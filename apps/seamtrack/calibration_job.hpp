@@ -14,8 +14,11 @@
 
 #include "cell_session.hpp"
 #include "output.hpp"
+#include "seamtrack/detector.hpp"
 #include "seamtrack/model.hpp"
 #include "seamtrack/pose.hpp"
+#include "seamtrack/problems/cone_calibration.hpp"
+#include "seamtrack/world/cone_plate.hpp"
 
 namespace seamtrack::cli {
 
@@ -50,6 +53,44 @@ struct PlannedPose {
 std::vector<PlannedPose> plan_calibration_poses(const Eigen::Vector2d& plate_size_mm,
                                                 double centre_y_mm, double near_mm, double far_mm,
                                                 double tilt_deg, int holdout);
+
+// One pose's scan: what the detector needs, kept for the re-detection rounds.
+struct PoseScan {
+  PlannedPose plan;
+  Scan scan;
+};
+
+// Everything before the first detection: the components, the plate, the start, the plan, and
+// the scans (the expensive part on a real cell: the robot moves).
+struct CalibrationSetup {
+  host::DetectorInstance* detector = nullptr;
+  host::OptimiserInstance* optimiser = nullptr;
+  std::shared_ptr<const world::ConePlate> plate;
+  model::Parameters start{};  // the datasheet with the approximate plate pose
+  std::vector<PlannedPose> plan;
+  double nearer_mm = 0, farther_mm = 0;
+  std::vector<PoseScan> scans;  // one per planned pose, in order
+  double scan_s = 0;
+};
+
+// Finds the detector and the optimiser, plans the poses and scans the plate from each.
+Result<CalibrationSetup> prepare_calibration(CellSession& session,
+                                             const CalibrationSettings& settings,
+                                             const Output& out);
+
+// The problem with the start and the priors of `settings`, without observations.
+ConeCalibrationProblem calibration_problem(const CalibrationSetup& setup,
+                                           const CalibrationSettings& settings, std::uint64_t seed);
+
+// The rows of the observation table from the calibration scans (or the hold-out ones), detected
+// with the parameters `p`.
+struct Observations {
+  std::vector<ReferenceObservation> rows;
+  std::vector<std::string> notes;  // per scan without observations: why
+  int rejected_cones = 0;
+};
+Result<Observations> observe(host::DetectorInstance& detector, std::vector<PoseScan>& scans,
+                             const model::Parameters& p, bool holdout);
 
 // Runs the whole calibration; `out_dir` gets calibration.json (when accepted), the report and
 // history.sqlite. Returns the JSON result of the acceptance interface.

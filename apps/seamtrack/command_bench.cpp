@@ -5,6 +5,8 @@
 #include <chrono>
 #include <numbers>
 
+#include "calibration_job.hpp"
+#include "cell_session.hpp"
 #include "commands.hpp"
 #include "extraction_bench.hpp"
 #include "line_extraction.hpp"
@@ -77,6 +79,93 @@ Result<json> bench_rendering(const RenderingOptions& o, const Output& out) {
               {"points", lit},      {"peak_rss_mb", double(usage.ru_maxrss) / 1024.0}};
 }
 
+std::filesystem::path default_calibration_manifest() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::filesystem::path installed =
+      exe.parent_path().parent_path() / SEAMTRACK_INSTALL_CELLS_DIR / "calibrate-small-plate.yaml";
+  if (!ec && std::filesystem::exists(installed)) return installed;
+  return std::filesystem::path(SEAMTRACK_SOURCE_CELLS_DIR) / "calibrate-small-plate.yaml";
+}
+
+host::OptimiserInstance* optimiser_of_plugin(host::Cell& cell, std::string_view plugin) {
+  for (const auto& o : cell.optimisers())
+    if (o->plugin().name == plugin) return o.get();
+  return nullptr;
+}
+
+// The Ceres solve and the Powell baseline on one virtual data set: the same scans, the same
+// detections (made once, with the start parameters), the same start and priors.
+Result<json> bench_calibration(const std::filesystem::path& manifest, const Output& out) {
+  OpenedCell opened = open_cell(manifest, out);
+  if (!opened.session)
+    return make_error(ErrorCode::invalid_argument, "the bench's cell did not open", manifest);
+  CellSession& session = *opened.session;
+  auto settings = parse_calibration_settings(session.check.manifest.calibration);
+  if (!settings) return settings.error();
+  host::OptimiserInstance* lm = optimiser_of_plugin(*session.cell, "calibration-lm");
+  host::OptimiserInstance* powell = optimiser_of_plugin(*session.cell, "calibration-powell");
+  if (!lm || !powell)
+    return make_error(ErrorCode::invalid_argument,
+                      "the bench needs both optimisers, calibration-lm and calibration-powell",
+                      manifest);
+  settings->holdout_poses = 0;
+  auto setup = prepare_calibration(session, *settings, out);
+  if (!setup) return setup.error();
+  const auto detect_started = std::chrono::steady_clock::now();
+  auto observed = observe(*setup->detector, setup->scans, setup->start, false);
+  if (!observed) return observed.error();
+  const double detection_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - detect_started).count();
+  out.say("  {} reference points detected in {:.2f} s", observed->rows.size(), detection_s);
+  const std::uint64_t seed = session.world ? session.world->seed() : 1;
+  auto solve = [&](host::OptimiserInstance& optimiser,
+                   const char* name) -> Result<std::pair<double, ConeCalibrationProblem>> {
+    ConeCalibrationProblem problem = calibration_problem(*setup, *settings, seed);
+    problem.observations = observed->rows;
+    const auto started = std::chrono::steady_clock::now();
+    auto summary = optimiser.optimise(problem);
+    if (!summary) return summary.error();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    out.say("  {:<7} {:7.2f} s  DEV {:.4f} mm  {}", name, seconds, problem.dev_mm,
+            summary->brief_report());
+    return std::pair{seconds, std::move(problem)};
+  };
+  auto by_lm = solve(*lm, "lm");
+  if (!by_lm) return by_lm.error();
+  auto by_powell = solve(*powell, "powell");
+  if (!by_powell) return by_powell.error();
+  // DEV of both solutions over the same rows (all of them: the optimisers may reject others).
+  const double lm_all = mean_deviation_mm(by_lm->second.solution, observed->rows);
+  const double powell_all = mean_deviation_mm(by_powell->second.solution, observed->rows);
+  json result = {{"lm_s", by_lm->first},
+                 {"powell_s", by_powell->first},
+                 {"speedup", by_powell->first / by_lm->first},
+                 {"lm_dev_mm", by_lm->second.dev_mm},
+                 {"powell_dev_mm", by_powell->second.dev_mm},
+                 {"lm_dev_all_rows_mm", lm_all},
+                 {"powell_dev_all_rows_mm", powell_all},
+                 {"detection_s", detection_s},
+                 {"reference_points", observed->rows.size()},
+                 {"lm_evaluations", by_lm->second.evaluations},
+                 {"powell_evaluations", by_powell->second.evaluations}};
+  if (session.world) {
+    const model::Parameters truth = session.world->true_sensor();
+    auto prediction = [&](const model::Parameters& p) {
+      double sum = 0;
+      for (const auto& o : observed->rows)
+        sum += (model::user_point(p.data(), o.flange_in_base, o.u_px, o.v_px) -
+                model::user_point(truth.data(), o.flange_in_base, o.u_px, o.v_px))
+                   .squaredNorm();
+      return std::sqrt(sum / double(observed->rows.size()));
+    };
+    result["lm_truth_rms_mm"] = prediction(by_lm->second.solution);
+    result["powell_truth_rms_mm"] = prediction(by_powell->second.solution);
+  }
+  return result;
+}
+
 }  // namespace
 
 Command add_bench_command(CLI::App& app, const GlobalOptions& global) {
@@ -114,8 +203,38 @@ speedup_vs_baseline is the OpenCV baseline's time over ours; both single-threade
   rendering->add_option("--mode", render_options->mode, "image or profile")
       ->capture_default_str()
       ->check(CLI::IsMember({"image", "profile"}));
-  return [options, extraction, rendering, render_options, &global] {
+  auto* calibration = bench->add_subcommand(
+      "calibration",
+      "the Ceres calibration solve against the paper's Powell, from the same detections");
+  auto calibration_manifest = std::make_shared<std::string>();
+  calibration
+      ->add_option("--manifest", *calibration_manifest,
+                   "a virtual cell with both optimisers (default: "
+                   "examples/cells/calibrate-small-plate.yaml)")
+      ->type_name("FILE");
+  calibration->footer(R"(Example:
+  seamtrack bench calibration --json bench.json
+JSON: lm_s, powell_s, speedup (powell_s / lm_s), lm_dev_mm, powell_dev_mm, detection_s, and on
+the virtual cell the RMS distance of each solution's points from the truth's.)");
+  return [options, extraction, rendering, render_options, calibration, calibration_manifest,
+          &global] {
     Output out(global.json);
+    if (calibration->parsed()) {
+      const std::filesystem::path manifest = calibration_manifest->empty()
+                                                 ? default_calibration_manifest()
+                                                 : std::filesystem::path(*calibration_manifest);
+      out.say("bench calibration on {}", manifest.string());
+      auto r = bench_calibration(manifest, out);
+      if (!r) {
+        out.fail(r.error());
+        return out.finish({{"error", r.error().what()}}, exit_code_for(r.error()));
+      }
+      out.say("Ceres {:.2f} s, Powell {:.2f} s: {:.1f}x faster; DEV {:.4f} vs {:.4f} mm",
+              (*r)["lm_s"].get<double>(), (*r)["powell_s"].get<double>(),
+              (*r)["speedup"].get<double>(), (*r)["lm_dev_mm"].get<double>(),
+              (*r)["powell_dev_mm"].get<double>());
+      return out.finish(*r, kSuccess);
+    }
     if (rendering->parsed()) {
       out.say("bench rendering: {} poses x {} profiles, {} mode", render_options->poses,
               render_options->profiles_per_pose, render_options->mode);

@@ -79,8 +79,8 @@ tree, then the install directory.)");
   try {
     for (const auto& [name, command] :
          {std::pair{"plugins", plugins}, std::pair{"check", check}, std::pair{"demo", demo},
-          std::pair{"scan", scan}, std::pair{"bench", bench},
-          std::pair{"history", history}, std::pair{"calibrate", calibrate}})
+          std::pair{"scan", scan}, std::pair{"bench", bench}, std::pair{"history", history},
+          std::pair{"calibrate", calibrate}})
       if (app.got_subcommand(name)) return command();
   } catch (const std::exception& e) {
     // Our own bug: say so rather than abort, and leave the exit code meaningful.

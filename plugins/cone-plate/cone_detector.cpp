@@ -38,10 +38,13 @@ struct PointGrid {
   [[nodiscard]] int at(int r, int c) const { return cell[std::size_t(r) * std::size_t(cols) + c]; }
 };
 
-PointGrid base_points(const Scan& scan, const model::Parameters& p) {
+// Fills `g` (its buffers are reused from call to call: a scan is some 30 MB of points, and fresh
+// memory costs a page fault per 4 kB).
+void base_points(const Scan& scan, const model::Parameters& p, PointGrid& g) {
   const model::Triangulator model(p);
   const Pose hand_eye = model::hand_eye_pose(p);
-  PointGrid g;
+  g.points.clear();
+  g.cols = 0;
   g.rows = static_cast<int>(scan.profiles.size());
   for (const Profile& profile : scan.profiles)
     for (const ProfilePoint& point : profile.points)
@@ -68,7 +71,6 @@ PointGrid base_points(const Scan& scan, const model::Parameters& p) {
       last = std::max(last, c);
     }
   }
-  return g;
 }
 
 struct Plane {
@@ -113,6 +115,7 @@ std::optional<Plane> top_surface(const PointGrid& all, const Eigen::Vector3d& to
   struct Sample {
     std::vector<Eigen::Vector3d> points;
   } g;
+  g.points.reserve(all.points.size() / 8 + 1);
   for (std::size_t i = 0; i < all.points.size(); i += 8) g.points.push_back(all.points[i]);
   std::vector<char> keep(g.points.size(), 1);
   // The first guess: square to the sensor's view (the plate faces the sensor within some 20 deg).
@@ -339,7 +342,8 @@ ScanDetection detect_cones(const world::ConePlate& plate, const Scan& scan,
                                            : "the scan has no robot pose for every profile";
     return result;
   }
-  const PointGrid grid = base_points(scan, p);
+  thread_local PointGrid grid;
+  base_points(scan, p, grid);
   const Pose hand_eye = model::hand_eye_pose(p);
   // The sensor looks along +Z_S: the surface normal toward the sensor is -Z_S.
   const Eigen::Vector3d toward_sensor = -(scan.poses.front().pose * hand_eye).linear().col(2);

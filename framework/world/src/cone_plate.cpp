@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include <fmt/format.h>
 
@@ -29,6 +30,162 @@ ConePlate::Geometry ConePlate::Geometry::large_plate() {
 
 ConePlate::GridIndex ConePlate::Geometry::origin() const {
   return origin_hole.value_or(GridIndex{(hole_count.x() - 1) / 2, (hole_count.y() - 1) / 2});
+}
+
+namespace {
+using GridIndex = ConePlate::GridIndex;
+using Geometry = ConePlate::Geometry;
+
+std::array<GridIndex, 3> large_holes_of(const Geometry& g) {
+  const GridIndex o = g.origin();
+  return {o, GridIndex{o.i + g.x_offset, o.j}, GridIndex{o.i, o.j + g.y_offset}};
+}
+
+// Uniform in [0, n), the same on every platform (std::uniform_int_distribution is not).
+std::uint64_t uniform_below(std::mt19937_64& rng, std::uint64_t n) {
+  const std::uint64_t threshold = (0 - n) % n;  // rejecting below it removes the modulo bias
+  for (;;)
+    if (const std::uint64_t v = rng(); v >= threshold) return v % n;
+}
+
+// The longest burr offset that keeps every displaced opening off its neighbours, off the large
+// holes and on the plate, and the rule that sets it. An opening that moves by less than
+// (raster - d) / 2 also stays inside its own raster cell, which the hole lookup relies on.
+struct BurrLimit {
+  double mm = 0;
+  const char* rule = "";
+};
+
+BurrLimit burr_limit(const Geometry& g, const std::array<GridIndex, 3>& large) {
+  BurrLimit limit{0.5 * (g.raster_mm - g.hole_diameter_mm),
+                  "((raster - hole diameter) / 2) so that neighbouring cavities never overlap"};
+  const int nx = g.hole_count.x(), ny = g.hole_count.y();
+  const double r = 0.5 * g.hole_diameter_mm;
+  const double reach_x = 0.5 * (nx - 1) * g.raster_mm, reach_y = 0.5 * (ny - 1) * g.raster_mm;
+  double to_large = kInf, to_edge = kInf;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      if (std::find(large.begin(), large.end(), GridIndex{i, j}) != large.end()) continue;
+      for (const GridIndex& l : large)
+        to_large = std::min(to_large, g.raster_mm * std::hypot(i - l.i, j - l.j) -
+                                          0.5 * (g.large_hole_diameter_mm + g.hole_diameter_mm));
+      to_edge = std::min({to_edge, 0.5 * g.size_mm.x() - std::abs(i * g.raster_mm - reach_x) - r,
+                          0.5 * g.size_mm.y() - std::abs(j * g.raster_mm - reach_y) - r});
+    }
+  if (to_large < limit.mm)
+    limit = {to_large, "(the clearance between the regular holes and the large ones)"};
+  if (to_edge < limit.mm)
+    limit = {to_edge, "(the clearance between the outer holes and the plate's edges)"};
+  return limit;
+}
+
+const char* defect_name(ConePlate::Defect d) {
+  switch (d) {
+    case ConePlate::Defect::plugged:
+      return "plugged";
+    case ConePlate::Defect::burr:
+      return "burr";
+    default:
+      return "none";
+  }
+}
+
+// The `defects` rules; the grid and the large holes are known to be valid.
+void check_defects(const Geometry& g, const std::array<GridIndex, 3>& large,
+                   const std::string& grid, detail::Problems& p) {
+  const int nx = g.hole_count.x(), ny = g.hole_count.y();
+  const BurrLimit limit = burr_limit(g, large);
+  auto check_offset = [&](const std::string& key, double length) {
+    if (limit.mm > 0 && !(length < limit.mm))  // limit <= 0: the holes' own problem is reported
+      p.add(key, fmt::format("must be shorter than {:g} mm {}, got {:g} mm", limit.mm, limit.rule,
+                             length));
+  };
+  static constexpr const char* kLargeName[] = {"the origin hole", "the second large hole (+X)",
+                                               "the third large hole (+Y)"};
+  std::vector<int> first_at(static_cast<std::size_t>(nx * ny), -1);  // explicit defect per hole
+  for (std::size_t k = 0; k < g.defects.holes.size(); ++k) {
+    const ConePlate::HoleDefect& d = g.defects.holes[k];
+    const std::string key = fmt::format("defects.holes[{}]", k);
+    const GridIndex h = d.hole;
+    if (h.i < 0 || h.i >= nx || h.j < 0 || h.j >= ny) {
+      p.add(key + ".hole", fmt::format("({}, {}) is outside {}", h.i, h.j, grid));
+    } else if (auto l = std::find(large.begin(), large.end(), h); l != large.end()) {
+      p.add(key + ".hole",
+            fmt::format("({}, {}) is {}: the three large holes fix the plate's frame, with one "
+                        "of them defective the plate could not be indexed; pick a regular hole",
+                        h.i, h.j, kLargeName[l - large.begin()]));
+    } else if (int& first = first_at[static_cast<std::size_t>(h.j * nx + h.i)]; first >= 0) {
+      p.add(key + ".hole",
+            fmt::format("({}, {}) already has a defect (defects.holes[{}])", h.i, h.j, first));
+    } else {
+      first = static_cast<int>(k);
+    }
+    const Eigen::Vector2d& o = d.offset_mm;
+    if (d.kind == ConePlate::Defect::plugged) {
+      if (!(o.array() == 0).all())
+        p.add(key + ".offset_mm", "only a burr has an offset; this hole is plugged");
+    } else if (d.kind == ConePlate::Defect::burr) {
+      if (!o.allFinite())
+        p.add(key + ".offset_mm", fmt::format("must be finite, got [{:g}, {:g}]", o.x(), o.y()));
+      else if (o.norm() == 0)
+        p.add(key + ".offset_mm", "must not be zero: a burr with no offset is a nominal hole");
+      else
+        check_offset(key + ".offset_mm", o.norm());
+    } else {
+      p.add(key + ".kind", fmt::format("must be plugged or burr, got {}", defect_name(d.kind)));
+    }
+  }
+  if (!g.defects.random) return;
+  const ConePlate::RandomDefects& r = *g.defects.random;
+  if (!(r.fraction >= 0 && r.fraction <= 0.5))
+    p.add("defects.random.fraction", fmt::format("must be in [0, 0.5], got {:g}", r.fraction));
+  if (!(r.burr_offset_mm > 0))
+    p.add("defects.random.burr_offset_mm", fmt::format("must be > 0, got {:g}", r.burr_offset_mm));
+  else
+    check_offset("defects.random.burr_offset_mm", r.burr_offset_mm);
+}
+
+}  // namespace
+
+std::vector<ConePlate::HoleDefect> ConePlate::Geometry::resolved_defects() const {
+  std::vector<HoleDefect> all = defects.holes;
+  const int nx = hole_count.x(), ny = hole_count.y();
+  if (!defects.random || nx < 1 || ny < 1) return all;
+  const std::array<GridIndex, 3> large = large_holes_of(*this);
+  std::vector<bool> taken(static_cast<std::size_t>(nx * ny), false);
+  for (const GridIndex& l : large)
+    if (l.i >= 0 && l.i < nx && l.j >= 0 && l.j < ny)
+      taken[static_cast<std::size_t>(l.j * nx + l.i)] = true;
+  const long regular = static_cast<long>(std::count(taken.begin(), taken.end(), false));
+  for (const HoleDefect& d : defects.holes)
+    if (d.hole.i >= 0 && d.hole.i < nx && d.hole.j >= 0 && d.hole.j < ny)
+      taken[static_cast<std::size_t>(d.hole.j * nx + d.hole.i)] = true;
+  std::vector<GridIndex> candidates;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+      if (!taken[static_cast<std::size_t>(j * nx + i)]) candidates.push_back({i, j});
+
+  const RandomDefects& r = *defects.random;
+  const std::size_t count = std::min(
+      static_cast<std::size_t>(std::max(std::lround(r.fraction * regular), 0L)), candidates.size());
+  std::mt19937_64 rng(r.seed);             // its sequence is fixed by the standard
+  for (std::size_t k = 0; k < count; ++k)  // a partial Fisher-Yates shuffle
+    std::swap(candidates[k], candidates[k + uniform_below(rng, candidates.size() - k)]);
+  const std::size_t plugged = count - count / 2;
+  std::vector<HoleDefect> drawn;
+  for (std::size_t k = 0; k < count; ++k) {
+    HoleDefect d{candidates[k], k < plugged ? Defect::plugged : Defect::burr, {0, 0}};
+    if (d.kind == Defect::burr) {
+      const double angle = 2 * std::numbers::pi * static_cast<double>(rng() >> 11) * 0x1p-53;
+      d.offset_mm = r.burr_offset_mm * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+    }
+    drawn.push_back(d);
+  }
+  std::sort(drawn.begin(), drawn.end(), [](const HoleDefect& a, const HoleDefect& b) {
+    return std::pair(a.hole.j, a.hole.i) < std::pair(b.hole.j, b.hole.i);
+  });
+  all.insert(all.end(), drawn.begin(), drawn.end());
+  return all;
 }
 
 std::vector<GeometryProblem> ConePlate::Geometry::problems() const {
@@ -77,7 +234,7 @@ std::vector<GeometryProblem> ConePlate::Geometry::problems() const {
     p.add("plate.hole_diameter_mm",
           fmt::format("neighbouring holes overlap: a {:g} mm hole on a {:g} mm raster",
                       hole_diameter_mm, raster_mm));
-  const std::array<GridIndex, 3> large{o, second, third};
+  const std::array<GridIndex, 3> large = large_holes_of(*this);
   auto is_large = [&](int i, int j) {
     return std::any_of(large.begin(), large.end(),
                        [&](GridIndex g) { return g.i == i && g.j == j; });
@@ -125,6 +282,7 @@ std::vector<GeometryProblem> ConePlate::Geometry::problems() const {
   };
   check_depth("plate.hole_diameter_mm", hole_diameter_mm);
   check_depth("plate.large_hole_diameter_mm", large_hole_diameter_mm);
+  check_defects(*this, large, grid, p);
   return std::move(p.list());
 }
 
@@ -160,8 +318,7 @@ ConePlate::ConePlate(const Geometry& g, std::string name, std::vector<ScanPass> 
   tan_beta_ = std::tan(beta_);
   bore_radius_ = 0.5 * g.bore_diameter_mm;
   origin_ = g.origin();
-  large_ = {origin_, GridIndex{origin_.i + g.x_offset, origin_.j},
-            GridIndex{origin_.i, origin_.j + g.y_offset}};
+  large_ = large_holes_of(g);
   for (int k = 0; k < 2; ++k) {
     const double r = 0.5 * (k ? g.large_hole_diameter_mm : g.hole_diameter_mm);
     cavity_[k] = Cavity{r, -(r - bore_radius_) / tan_beta_};
@@ -176,10 +333,16 @@ ConePlate::ConePlate(const Geometry& g, std::string name, std::vector<ScanPass> 
   for (int j = 0; j < g.hole_count.y(); ++j)
     for (int i = 0; i < g.hole_count.x(); ++i) {
       const bool large = is_large(i, j);
-      holes_.push_back(ReferenceHole{
-          i, j, Eigen::Vector3d((i - origin_.i) * g.raster_mm, (j - origin_.j) * g.raster_mm, 0),
-          large ? g.large_hole_diameter_mm : g.hole_diameter_mm, large});
+      const Eigen::Vector3d centre((i - origin_.i) * g.raster_mm, (j - origin_.j) * g.raster_mm, 0);
+      holes_.push_back(ReferenceHole{i, j, centre,
+                                     large ? g.large_hole_diameter_mm : g.hole_diameter_mm, large,
+                                     Defect::none, centre});
     }
+  for (const HoleDefect& d : g.resolved_defects()) {
+    ReferenceHole& h = holes_[static_cast<std::size_t>(d.hole.j * g.hole_count.x() + d.hole.i)];
+    h.defect = d.kind;
+    h.actual_centre.head<2>() += d.offset_mm;
+  }
 }
 
 double ConePlate::apex_depth_mm(double diameter_mm) const {
@@ -201,7 +364,7 @@ double ConePlate::cavity_radius(const Cavity& c, double z) const {
 Eigen::Vector3d ConePlate::wall_normal(int index, const Eigen::Vector3d& p,
                                        const Eigen::Vector3d& d, int surface) const {
   const ReferenceHole& h = holes_[static_cast<std::size_t>(index)];
-  const double ex = h.centre.x() - p.x(), ey = h.centre.y() - p.y();
+  const double ex = h.actual_centre.x() - p.x(), ey = h.actual_centre.y() - p.y();
   const double w = std::max(cavity(h.i, h.j).radius + tan_beta_ * p.z(), 0.0);
   const Eigen::Vector3d n(ex, ey, surface == cone_wall ? w * tan_beta_ : 0.0);
   return n.squaredNorm() > 0 ? detail::facing(n, d) : detail::facing(Eigen::Vector3d::UnitZ(), d);
@@ -220,16 +383,19 @@ int ConePlate::hole_containing(double x, double y, double z) const {
   if (fi >= 0 && fi < nx && fj >= 0 && fj < ny) {
     const int i = static_cast<int>(fi), j = static_cast<int>(fj);
     nearest = j * nx + i;
-    const Eigen::Vector3d& c = holes_[static_cast<std::size_t>(nearest)].centre;
+    const ReferenceHole& h = holes_[static_cast<std::size_t>(nearest)];
+    const Eigen::Vector3d& c = h.actual_centre;  // a burr's cavity stays inside its cell
     const double r = cavity_radius(cavity(i, j), z);
-    if ((x - c.x()) * (x - c.x()) + (y - c.y()) * (y - c.y()) < r * r) return nearest;
+    if ((x - c.x()) * (x - c.x()) + (y - c.y()) * (y - c.y()) < r * r &&
+        h.defect != Defect::plugged)
+      return nearest;
   }
   // A large hole may reach beyond its own raster cell.
   const double r = cavity_radius(cavity_[1], z);
   for (const GridIndex& g : large_) {
     const int index = g.j * nx + g.i;
     if (index == nearest) continue;
-    const Eigen::Vector3d& c = holes_[static_cast<std::size_t>(index)].centre;
+    const Eigen::Vector3d& c = holes_[static_cast<std::size_t>(index)].actual_centre;
     if ((x - c.x()) * (x - c.x()) + (y - c.y()) * (y - c.y()) < r * r) return index;
   }
   return -1;
@@ -245,7 +411,7 @@ ConePlate::March ConePlate::cavity_march(int hole, const Eigen::Vector3d& p_in,
   Eigen::Vector3d p = p_in;
   March out;
   for (int leg = 0; leg < 4; ++leg) {
-    const double qx = p.x() - h.centre.x(), qy = p.y() - h.centre.y();
+    const double qx = p.x() - h.actual_centre.x(), qy = p.y() - h.actual_centre.y();
     const bool in_cone = p.z() > cav.cone_bottom || (p.z() == cav.cone_bottom && d.z() >= 0);
     double roots[2];
     if (in_cone) {
@@ -325,8 +491,9 @@ std::optional<Hit> ConePlate::solid_march(const Eigen::Vector3d& p, const Eigen:
   for (int j = j0; j <= j1; ++j)
     for (int i = i0; i <= i1; ++i) {
       const ReferenceHole& h = hole(i, j);
+      if (h.defect == Defect::plugged) continue;
       const Cavity& cav = cavity(i, j);
-      const double qx = p.x() - h.centre.x(), qy = p.y() - h.centre.y();
+      const double qx = p.x() - h.actual_centre.x(), qy = p.y() - h.actual_centre.y();
       double roots[2];
       const double w0 = cav.radius + k * p.z();
       int n = detail::solve_quadratic(d.x() * d.x() + d.y() * d.y() - k * k * d.z() * d.z(),
@@ -431,8 +598,9 @@ std::optional<Hit> ConePlate::intersect(const Ray& ray, double t_min, double t_m
 // when the hole's footprint alone is farther than `bound`.
 double ConePlate::hole_wall_distance(int index, const Eigen::Vector3d& p, double bound) const {
   const ReferenceHole& h = holes_[static_cast<std::size_t>(index)];
+  if (h.defect == Defect::plugged) return kInf;
   const Cavity& cav = cavity(h.i, h.j);
-  const double dx = p.x() - h.centre.x(), dy = p.y() - h.centre.y();
+  const double dx = p.x() - h.actual_centre.x(), dy = p.y() - h.actual_centre.y();
   const double rho2 = dx * dx + dy * dy, reach = bound + cav.radius;
   if (rho2 >= reach * reach) return kInf;
   const Eigen::Vector2d q(std::sqrt(rho2), p.z());
@@ -468,7 +636,7 @@ double ConePlate::distance(const Eigen::Vector3d& p) const {
     if (h < 0) return 0.0;
     const ReferenceHole& hole = holes_[static_cast<std::size_t>(h)];
     const double r = face_z == 0 ? cavity(hole.i, hole.j).radius : bore_radius_;
-    return std::max(r - norm(x - hole.centre.x(), y - hole.centre.y()), 0.0);
+    return std::max(r - norm(x - hole.actual_centre.x(), y - hole.actual_centre.y()), 0.0);
   };
   best = std::min(best, norm(z, in_plane(0, true)));
   best = std::min(best, norm(z - bottom, in_plane(bottom, bore_radius_ > 0)));

@@ -66,9 +66,64 @@ double read_degrees(SceneReader& r, const YAML::Node& map, const std::string& pa
   return r.number(map, parent, key, deg, required) ? detail::to_radians(deg) : current_rad;
 }
 
+// `defects`: explicit holes, a random fraction. The rules are checked by the geometry.
+ConePlate::Defects read_defects(SceneReader& r, const YAML::Node& root) {
+  ConePlate::Defects defects;
+  const YAML::Node node = r.section(root, "", "defects", false);
+  if (!node.IsDefined() || !r.map(node, "defects", {"holes", "random"})) return defects;
+  const YAML::Node holes = r.section(node, "defects", "holes", false);
+  if (holes.IsDefined() && !holes.IsNull()) {  // `holes:` with nothing: none
+    r.remember("defects.holes", SceneReader::mark_of(holes, r.position("defects")));
+    if (!holes.IsSequence())
+      r.error_at("defects.holes",
+                 "expected a list of defects ({hole: [i, j], kind: plugged} or {hole: [i, j], "
+                 "kind: burr, offset_mm: [x, y]})");
+    for (std::size_t k = 0; holes.IsSequence() && k < holes.size(); ++k) {
+      const std::string path = fmt::format("defects.holes[{}]", k);
+      const YAML::Node h = holes[k];
+      r.remember(path, SceneReader::mark_of(h, r.position("defects.holes")));
+      if (!r.map(h, path, {"hole", "kind", "offset_mm"})) continue;
+      ConePlate::HoleDefect defect;
+      Eigen::Vector2i index(0, 0);
+      r.integers2(h, path, "hole", index, true);
+      defect.hole = {index.x(), index.y()};
+      std::string kind;
+      if (r.text(h, path, "kind", kind, true)) {
+        if (kind == "plugged" || kind == "burr") {
+          defect.kind = kind == "burr" ? ConePlate::Defect::burr : ConePlate::Defect::plugged;
+        } else {
+          std::string message = fmt::format("unknown kind `{}`", kind);
+          if (auto guess = host::closest_match(kind, {"plugged", "burr"}))
+            message += fmt::format("; did you mean `{}`?", *guess);
+          r.error_at(path + ".kind", message + " (kinds: plugged, burr)");
+          kind.clear();
+        }
+      }
+      // A burr needs its offset, a plugged hole has none; an unknown kind is reported alone.
+      if (r.vector2(h, path, "offset_mm", defect.offset_mm, kind == "burr") && kind == "plugged")
+        r.error_at(path + ".offset_mm", "only a burr has an offset; this hole is plugged");
+      defects.holes.push_back(defect);
+    }
+  }
+  const YAML::Node random = r.section(node, "defects", "random", false);
+  const std::string p = "defects.random";
+  if (!random.IsDefined() || !r.map(random, p, {"fraction", "seed", "burr_offset_mm"}))
+    return defects;
+  ConePlate::RandomDefects& rd = defects.random.emplace();
+  r.number(random, p, "fraction", rd.fraction, true);
+  int seed = static_cast<int>(rd.seed);
+  if (r.integer(random, p, "seed", seed, false)) {
+    if (seed < 0) r.error_at(p + ".seed", fmt::format("must be >= 0, got {}", seed));
+    rd.seed = static_cast<std::uint32_t>(seed);
+  }
+  r.number(random, p, "burr_offset_mm", rd.burr_offset_mm, false);
+  return defects;
+}
+
 ConePlate::Geometry read_cone_plate(SceneReader& r, const YAML::Node& root) {
   ConePlate::Geometry g;
-  r.map(root, "", top_keys({"plate", "floor"}));
+  r.map(root, "", top_keys({"plate", "floor", "defects"}));
+  g.defects = read_defects(r, root);
   r.boolean(root, "", "floor", g.floor, false);
   const YAML::Node plate = r.section(root, "", "plate", true);
   if (!plate.IsDefined() || !r.map(plate, "plate",

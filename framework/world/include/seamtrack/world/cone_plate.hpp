@@ -7,9 +7,13 @@
 // body z in [-thickness, 0]; the plate's rectangle is centred on the grid's centre. Each hole is a
 // cone with opening diameter d at z = 0 and radius r(z) = d/2 + z * tan(beta) (beta = half the
 // included angle) down to its apex, or down to an optional pilot bore through the plate.
+//
+// Defects (dirt) make a plate for robustness tests: a plugged hole is flat top surface, a burr
+// hole's cavity is the nominal one moved sideways. The reference (holes()) stays nominal.
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <numbers>
 #include <optional>
@@ -40,6 +44,29 @@ class ConePlate final : public Scene {
     bool operator==(const GridIndex&) const = default;
   };
 
+  enum class Defect {
+    none,
+    plugged,  // filled flush with the top surface: no cavity (cone and bore) at all
+    burr,     // the cavity moved by an offset in X/Y (dirt on one side moves the measured centre)
+  };
+  struct HoleDefect {
+    GridIndex hole;
+    Defect kind = Defect::plugged;
+    Eigen::Vector2d offset_mm = Eigen::Vector2d::Zero();  // burr only: the cavity's displacement
+  };
+  // A fraction of the regular holes (never the large ones, nor those with an explicit defect),
+  // drawn by the seed; half plugged (the odd one too), half burr with the offset in a random
+  // direction.
+  struct RandomDefects {
+    double fraction = 0.05;  // of the regular holes, in [0, 0.5]
+    std::uint32_t seed = 1;
+    double burr_offset_mm = 0.3;
+  };
+  struct Defects {
+    std::vector<HoleDefect> holes;        // explicit
+    std::optional<RandomDefects> random;  // none: no random defects
+  };
+
   // The nominal geometry; the defaults are the small plate of the paper (cone-plate-small.yaml).
   struct Geometry {
     Eigen::Vector2d size_mm{100, 80};  // the plate's extent along X and Y
@@ -54,12 +81,16 @@ class ConePlate final : public Scene {
     int x_offset = 3;                      // second large hole: origin + (x_offset, 0)
     int y_offset = 2;                      // third large hole: origin + (0, y_offset)
     bool floor = true;                     // a table plane at z = -thickness
+    Defects defects;                       // none by default
 
     // The paper's two plates.
     static Geometry small_plate();
     static Geometry large_plate();
 
     [[nodiscard]] GridIndex origin() const;
+    // Every defect: the explicit ones, then the random ones (row by row), deterministic for a
+    // seed. Meaningful once problems() finds none.
+    [[nodiscard]] std::vector<HoleDefect> resolved_defects() const;
     // Every broken rule, keyed by the file's key paths ("plate.raster_mm").
     [[nodiscard]] std::vector<GeometryProblem> problems() const;
     // ok, or one invalid_argument Error listing the problems.
@@ -71,6 +102,9 @@ class ConePlate final : public Scene {
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // on the top surface, plate frame
     double diameter_mm = 0;
     bool large = false;
+    Defect defect = Defect::none;
+    // The centre of the cavity as made: `centre` moved by a burr's offset, else `centre`.
+    Eigen::Vector3d actual_centre = Eigen::Vector3d::Zero();
   };
 
   // Checks the geometry and the passes; empty passes give default_scan(geometry).
