@@ -26,6 +26,7 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/scenes/
 if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
   add_executable(world_tests
     tests/cone_plate_test.cpp
+    tests/cone_plate_defects_test.cpp
     tests/lap_joint_test.cpp
     tests/scene_file_test.cpp
     tests/v_groove_pipe_test.cpp

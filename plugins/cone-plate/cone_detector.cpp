@@ -155,8 +155,8 @@ struct Region {
 };
 
 // Connected regions of points below the top surface by more than the threshold (8-connected on
-// the profile x column grid, after closing one-cell gaps), each flagged when it reaches the
-// first or last profile or an end of the laser line.
+// the profile x column grid, after closing gaps of up to 6 cells, where a wall is hidden), each
+// flagged when it reaches the first or last profile or an end of the laser line.
 std::vector<Region> hole_regions(const PointGrid& g, const Plane& plane, double threshold) {
   cv::Mat mask(g.rows, g.cols, CV_8U, cv::Scalar(0));
   for (int r = 0; r < g.rows; ++r)
@@ -184,6 +184,54 @@ std::vector<Region> hole_regions(const PointGrid& g, const Plane& plane, double 
     }
   }
   return regions;
+}
+
+// Where part of a wall is hidden from the camera (far and tilted views), one hole can fall apart
+// into pieces on either side of the gap. Pieces whose centroids are closer than half a raster
+// belong to one hole (neighbouring holes are a raster apart): they are merged. Regions wider than
+// `max_extent` (the floor around the plate, whose centroid can be anywhere) are never merged.
+std::vector<Region> merge_pieces(std::vector<Region> regions, const PointGrid& g,
+                                 const Plane& plane, double raster, double max_extent) {
+  const std::size_t n = regions.size();
+  std::vector<Eigen::Vector2d> centroid(n, Eigen::Vector2d::Zero());
+  for (std::size_t r = 0; r < n; ++r) {
+    for (int k : regions[r].point_indices) centroid[r] += plane.in_plane(g.points[std::size_t(k)]);
+    if (!regions[r].point_indices.empty()) centroid[r] /= double(regions[r].point_indices.size());
+  }
+  std::vector<char> mergeable(n, 0);
+  for (std::size_t r = 0; r < n; ++r) {
+    double extent = 0;
+    for (int k : regions[r].point_indices)
+      extent = std::max(extent, (plane.in_plane(g.points[std::size_t(k)]) - centroid[r]).norm());
+    mergeable[r] = !regions[r].point_indices.empty() && extent <= max_extent;
+  }
+  std::vector<std::size_t> parent(n);
+  for (std::size_t r = 0; r < n; ++r) parent[r] = r;
+  auto root = [&](std::size_t r) {
+    while (parent[r] != r) r = parent[r] = parent[parent[r]];
+    return r;
+  };
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = a + 1; b < n; ++b)
+      if (mergeable[a] && mergeable[b] && (centroid[a] - centroid[b]).norm() < 0.5 * raster)
+        parent[root(b)] = root(a);
+  std::vector<Region> merged;
+  std::vector<int> slot(n, -1);
+  for (std::size_t r = 0; r < n; ++r) {
+    const std::size_t top = root(r);
+    if (slot[top] < 0) {
+      slot[top] = static_cast<int>(merged.size());
+      merged.push_back(std::move(regions[r]));
+      continue;
+    }
+    Region& into = merged[std::size_t(slot[top])];
+    into.point_indices.insert(into.point_indices.end(), regions[r].point_indices.begin(),
+                              regions[r].point_indices.end());
+    into.touches_edge = into.touches_edge || regions[r].touches_edge;
+    into.first_row = std::min(into.first_row, regions[r].first_row);
+    into.last_row = std::max(into.last_row, regions[r].last_row);
+  }
+  return merged;
 }
 
 struct ConeFit {
@@ -368,7 +416,8 @@ ScanDetection detect_cones(const world::ConePlate& plate, const Scan& scan,
       options.max_fit_rms_mm > 0 ? options.max_fit_rms_mm : std::max(4.0 * plane->sigma, 0.02);
   result.threshold_mm = threshold;
 
-  const std::vector<Region> regions = hole_regions(grid, *plane, threshold);
+  const std::vector<Region> regions = merge_pieces(hole_regions(grid, *plane, threshold), grid,
+                                                   *plane, plate.raster_mm(), 1.5 * large_radius);
   std::vector<int> large;
   for (const Region& region : regions) {
     if (region.point_indices.size() < 4) continue;  // a speck of noise, not worth a verdict
@@ -440,11 +489,20 @@ ScanDetection detect_cones(const world::ConePlate& plate, const Scan& scan,
 
   const auto triple = find_large_triple(result.holes, large, plate);
   const int measured = result.count(Verdict::not_indexed);
+  auto rejections = [&] {
+    std::string text;
+    for (Verdict v : {Verdict::partial, Verdict::not_a_hole, Verdict::too_few_points,
+                      Verdict::poor_fit, Verdict::wrong_size, Verdict::off_grid, Verdict::ambiguous,
+                      Verdict::outside_plate, Verdict::size_mismatch})
+      if (const int n = result.count(v)) text += fmt::format(", {} {}", n, to_string(v));
+    return text;
+  };
   if (!triple) {
     result.message = fmt::format(
-        "{} cones measured, but the three large holes (an L of {} and {} rasters) were not found "
-        "among the {} large ones: nothing indexed",
-        measured, plate.geometry().x_offset, plate.geometry().y_offset, large.size());
+        "{} cones measured{}, but the three large holes (an L of {} and {} rasters) were not found "
+        "among the {} large ones: nothing indexed (surface sigma {:.4f} mm, threshold {:.3f} mm)",
+        measured, rejections(), plate.geometry().x_offset, plate.geometry().y_offset, large.size(),
+        plane->sigma, threshold);
     return result;
   }
   // The grid: origin, X toward the second large hole, Y toward the third (right-handed with the
@@ -497,13 +555,9 @@ ScanDetection detect_cones(const world::ConePlate& plate, const Scan& scan,
     }
   }
   result.indexed = true;
-  std::string rejected;
-  for (Verdict v : {Verdict::partial, Verdict::not_a_hole, Verdict::too_few_points,
-                    Verdict::poor_fit, Verdict::wrong_size, Verdict::off_grid, Verdict::ambiguous,
-                    Verdict::outside_plate, Verdict::size_mismatch})
-    if (const int n = result.count(v)) rejected += fmt::format(", {} {}", n, to_string(v));
-  result.message = fmt::format("{} cones indexed{}; surface sigma {:.4f} mm, threshold {:.3f} mm",
-                               result.count(Verdict::indexed), rejected, plane->sigma, threshold);
+  result.message =
+      fmt::format("{} cones indexed{}; surface sigma {:.4f} mm, threshold {:.3f} mm",
+                  result.count(Verdict::indexed), rejections(), plane->sigma, threshold);
   return result;
 }
 

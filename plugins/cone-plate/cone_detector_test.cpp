@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
+
 #include "seamtrack/virtual/renderer.hpp"
 #include "seamtrack/virtual/world.hpp"
 #include "seamtrack/world/scene.hpp"
@@ -145,6 +147,34 @@ TEST(ConeDetector, NoiseMovesTheCentresByHundredthsOfAMillimetre) {
   for (const DetectedHole& h : d.holes)
     if (h.verdict == Verdict::indexed) sum += std::pow(observation_error(t, h), 2), ++n;
   EXPECT_LT(std::sqrt(sum / n), 0.02);
+}
+
+TEST(ConeDetector, FarAndTiltedWithPaperNoiseStillIndexesTheWholePlate) {
+  // 60 mm beyond the working point, tilted 10 deg about X: the line is twice the plate's width
+  // (the floor is most of the scan) and the far walls are partly hidden; each hole must still be
+  // one region (closing), not fragments that index twice.
+  const auto small = plate("cone-plate-small");
+  const model::Parameters t = truth();
+  const virtual_cell::LaserRenderer renderer(small, t, virtual_cell::CameraSettings{},
+                                             NoiseModel::paper(), 5);
+  const Pose flange_from_sensor = model::hand_eye_pose(t).inverse();
+  const Eigen::Matrix3d tilt =
+      Eigen::AngleAxisd(10 * std::numbers::pi / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  Scan scan;
+  std::vector<virtual_cell::StripeColumn> columns;
+  for (double x = -55; x <= 55; x += 0.14) {
+    Pose sensor = Pose::Identity();
+    sensor.linear() = tilt * Eigen::Vector3d(1, -1, -1).asDiagonal();
+    sensor.translation() = Eigen::Vector3d(x, 2.67, 0) + tilt * Eigen::Vector3d(0, 0, 60);
+    renderer.trace(sensor, columns);
+    Profile profile;
+    renderer.profile(columns, scan.profiles.size(), profile.points);
+    scan.profiles.push_back(std::move(profile));
+    scan.poses.push_back({Timestamp{}, sensor * flange_from_sensor});
+  }
+  const ScanDetection d = detect_cones(*small, scan, t);
+  EXPECT_EQ(d.count(Verdict::indexed), 437) << d.message;
+  EXPECT_EQ(d.count(Verdict::ambiguous), 0) << d.message;
 }
 
 TEST(ConeDetector, RefusesToIndexWithoutTheThreeLargeHoles) {

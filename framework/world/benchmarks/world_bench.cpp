@@ -90,13 +90,16 @@ void distance_scene(benchmark::State& state, const char* name) {
 }
 
 BENCHMARK_CAPTURE(intersect_scene, cone_plate_small, "cone-plate-small");
+BENCHMARK_CAPTURE(intersect_scene, cone_plate_small_dirty, "cone-plate-small-dirty");
 BENCHMARK_CAPTURE(intersect_scene, cone_plate_large, "cone-plate-large");
 BENCHMARK_CAPTURE(intersect_scene, lap_joint, "lap-joint");
 BENCHMARK_CAPTURE(intersect_scene, v_groove_pipe, "v-groove-pipe");
 BENCHMARK_CAPTURE(shadow_scene, cone_plate_small, "cone-plate-small");
+BENCHMARK_CAPTURE(shadow_scene, cone_plate_small_dirty, "cone-plate-small-dirty");
 BENCHMARK_CAPTURE(shadow_scene, lap_joint, "lap-joint");
 BENCHMARK_CAPTURE(shadow_scene, v_groove_pipe, "v-groove-pipe");
 BENCHMARK_CAPTURE(distance_scene, cone_plate_small, "cone-plate-small");
+BENCHMARK_CAPTURE(distance_scene, cone_plate_small_dirty, "cone-plate-small-dirty");
 BENCHMARK_CAPTURE(distance_scene, lap_joint, "lap-joint");
 BENCHMARK_CAPTURE(distance_scene, v_groove_pipe, "v-groove-pipe");
 

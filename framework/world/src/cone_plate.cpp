@@ -36,6 +36,10 @@ namespace {
 using GridIndex = ConePlate::GridIndex;
 using Geometry = ConePlate::Geometry;
 
+bool in_grid(const Geometry& g, GridIndex h) {
+  return h.i >= 0 && h.i < g.hole_count.x() && h.j >= 0 && h.j < g.hole_count.y();
+}
+
 std::array<GridIndex, 3> large_holes_of(const Geometry& g) {
   const GridIndex o = g.origin();
   return {o, GridIndex{o.i + g.x_offset, o.j}, GridIndex{o.i, o.j + g.y_offset}};
@@ -107,7 +111,7 @@ void check_defects(const Geometry& g, const std::array<GridIndex, 3>& large,
     const ConePlate::HoleDefect& d = g.defects.holes[k];
     const std::string key = fmt::format("defects.holes[{}]", k);
     const GridIndex h = d.hole;
-    if (h.i < 0 || h.i >= nx || h.j < 0 || h.j >= ny) {
+    if (!in_grid(g, h)) {
       p.add(key + ".hole", fmt::format("({}, {}) is outside {}", h.i, h.j, grid));
     } else if (auto l = std::find(large.begin(), large.end(), h); l != large.end()) {
       p.add(key + ".hole",
@@ -154,12 +158,10 @@ std::vector<ConePlate::HoleDefect> ConePlate::Geometry::resolved_defects() const
   const std::array<GridIndex, 3> large = large_holes_of(*this);
   std::vector<bool> taken(static_cast<std::size_t>(nx * ny), false);
   for (const GridIndex& l : large)
-    if (l.i >= 0 && l.i < nx && l.j >= 0 && l.j < ny)
-      taken[static_cast<std::size_t>(l.j * nx + l.i)] = true;
+    if (in_grid(*this, l)) taken[static_cast<std::size_t>(l.j * nx + l.i)] = true;
   const long regular = static_cast<long>(std::count(taken.begin(), taken.end(), false));
   for (const HoleDefect& d : defects.holes)
-    if (d.hole.i >= 0 && d.hole.i < nx && d.hole.j >= 0 && d.hole.j < ny)
-      taken[static_cast<std::size_t>(d.hole.j * nx + d.hole.i)] = true;
+    if (in_grid(*this, d.hole)) taken[static_cast<std::size_t>(d.hole.j * nx + d.hole.i)] = true;
   std::vector<GridIndex> candidates;
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i)

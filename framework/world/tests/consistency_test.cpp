@@ -128,6 +128,33 @@ TEST(Consistency, ConePlateHitsLieOnTheSurfaceAndComeFirst) {
               1e-6);
 }
 
+TEST(Consistency, DirtyConePlateHitsLieOnTheSurfaceAndComeFirst) {
+  // Half the regular holes corrupted (burrs at nearly the largest offset), and the README's two
+  // explicit defects: (3, 4) plugged, (5, 6) a burr at (-23.7, -12.1).
+  for (const double bore : {0.0, 1.2}) {
+    ConePlate::Geometry g;
+    g.bore_diameter_mm = bore;
+    g.floor = bore == 0;
+    g.defects.holes = {{{3, 4}, ConePlate::Defect::plugged, {0, 0}},
+                       {{5, 6}, ConePlate::Defect::burr, {0.3, -0.1}}};
+    g.defects.random = ConePlate::RandomDefects{0.5, 7, 0.7};
+    auto plate = ConePlate::create(g, bore > 0 ? "dirty-bored" : "dirty");
+    ASSERT_TRUE(plate.ok()) << plate.error().what();
+    check_scene(**plate, aimed({-40, -30, 10}, {-10, 5, 100}, {-34, -22, -2}, {-20, -10, 0.2}),
+                4000, 1500, 1e-6);
+    check_scene(**plate, aimed({-30, -30, 20}, {30, 30, 200}, {-8, -8, -3}, {16, 12, 0.5}), 4000,
+                1000, 1e-6);
+    check_scene(
+        **plate,
+        [&](Rng& rng) {
+          const Eigen::Vector3d o(uniform(rng, -40, -10), uniform(rng, -30, 0),
+                                  uniform(rng, -16, 2));
+          return Ray{o, random_unit(rng)};
+        },
+        4000, 0, 0);
+  }
+}
+
 TEST(Consistency, LapJointHitsLieOnTheSurfaceAndComeFirst) {
   for (const double gap : {0.0, 0.3}) {
     LapJoint::Geometry g;

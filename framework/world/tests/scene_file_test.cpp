@@ -52,7 +52,8 @@ std::string error_of(const std::string& yaml) {
   EXPECT_NE(std::string(text).find(part), std::string::npos) << "in: " << (text)
 
 TEST(SceneFile, EveryShippedSceneLoadsByName) {
-  for (const char* name : {"cone-plate-small", "cone-plate-large", "lap-joint", "v-groove-pipe"}) {
+  for (const char* name : {"cone-plate-small", "cone-plate-small-dirty", "cone-plate-large",
+                           "lap-joint", "v-groove-pipe"}) {
     auto scene = load_scene(name);
     ASSERT_TRUE(scene.ok()) << scene.error().what();
     EXPECT_EQ((*scene)->name(), name);
@@ -90,6 +91,104 @@ TEST(SceneFile, ShippedScenesHaveThePapersNumbers) {
   EXPECT_NEAR(pipe.gap_at(0), 2.5, 1e-15);
   EXPECT_NEAR(pipe.included_angle_rad(), std::numbers::pi / 3, 1e-15);
   EXPECT_EQ(pipe.scan_passes().size(), 8u);
+}
+
+TEST(SceneFile, DirtyPlateHasFivePercentOfItsRegularHolesCorrupted) {
+  auto scene = load_scene("cone-plate-small-dirty");
+  ASSERT_TRUE(scene.ok()) << scene.error().what();
+  const auto& plate = dynamic_cast<const ConePlate&>(**scene);
+  const auto& g = plate.geometry();
+  ASSERT_TRUE(g.defects.random);
+  EXPECT_EQ(g.defects.random->seed, 3u);
+  EXPECT_DOUBLE_EQ(g.defects.random->fraction, 0.05);
+  EXPECT_DOUBLE_EQ(g.defects.random->burr_offset_mm, 0.3);
+  int plugged = 0, burr = 0;
+  for (const auto& h : plate.holes()) {
+    plugged += h.defect == ConePlate::Defect::plugged;
+    burr += h.defect == ConePlate::Defect::burr;
+    if (h.defect != ConePlate::Defect::none) {
+      EXPECT_FALSE(h.large);
+    }
+  }
+  EXPECT_EQ(plugged, 11);  // round(0.05 * 434) = 22
+  EXPECT_EQ(burr, 11);
+  // What seed 3 draws, row by row (a change here changes every result made with this file).
+  const auto drawn = g.resolved_defects();
+  ASSERT_EQ(drawn.size(), 22u);
+  EXPECT_EQ(drawn.front().hole, (ConePlate::GridIndex{13, 0}));
+  EXPECT_EQ(drawn.front().kind, ConePlate::Defect::plugged);
+  EXPECT_EQ(drawn[2].hole, (ConePlate::GridIndex{18, 1}));
+  EXPECT_EQ(drawn[2].kind, ConePlate::Defect::burr);
+  EXPECT_NEAR((drawn[2].offset_mm - Eigen::Vector2d(0.294056, 0.059423)).norm(), 0, 1e-6);
+  EXPECT_EQ(drawn.back().hole, (ConePlate::GridIndex{16, 18}));
+  // Otherwise the small plate.
+  EXPECT_EQ(plate.holes().size(), 437u);
+  EXPECT_EQ(plate.scan_passes()[0].from, Eigen::Vector3d(-55, 0, 0));
+}
+
+TEST(SceneFile, ExplicitDefectsAreRead) {
+  auto scene = parse_scene(edited(0, R"(defects:
+  holes:
+    - {hole: [3, 4], kind: plugged}
+    - {hole: [5, 6], kind: burr, offset_mm: [0.3, -0.1]}
+  random: {fraction: 0.1})"),
+                           "test.yaml");
+  ASSERT_TRUE(scene.ok()) << scene.error().what();
+  const auto& plate = dynamic_cast<const ConePlate&>(**scene);
+  EXPECT_EQ(plate.hole(3, 4).defect, ConePlate::Defect::plugged);
+  EXPECT_EQ(plate.hole(5, 6).defect, ConePlate::Defect::burr);
+  EXPECT_EQ(plate.hole(5, 6).centre, Eigen::Vector3d(-24, -12, 0));
+  EXPECT_NEAR((plate.hole(5, 6).actual_centre - Eigen::Vector3d(-23.7, -12.1, 0)).norm(), 0, 1e-15);
+  // Defaults: seed 1, 0.3 mm burrs; round(0.1 * 434) = 43 besides the explicit two.
+  EXPECT_EQ(plate.geometry().defects.random->seed, 1u);
+  EXPECT_DOUBLE_EQ(plate.geometry().defects.random->burr_offset_mm, 0.3);
+  EXPECT_EQ(plate.geometry().resolved_defects().size(), 45u);
+  auto empty = parse_scene(edited(0, "defects: {holes: []}"), "test.yaml");
+  ASSERT_TRUE(empty.ok()) << empty.error().what();
+  EXPECT_TRUE(dynamic_cast<const ConePlate&>(**empty).geometry().resolved_defects().empty());
+}
+
+TEST(SceneFile, BadDefectsAreRefusedAtTheirKey) {
+  // `defects:` is line 12; its entries start on line 13 (random) or 14 (holes). A missing key
+  // is reported at its parent's key.
+  auto defects = [](const std::string& body) { return error_of(edited(0, "defects:\n" + body)); };
+  EXPECT_EQ(defects("  holes:\n    - {hole: [3, 4], kind: plugd}"),
+            "test.yaml:14:28: defects.holes[0].kind: unknown kind `plugd`; did you mean "
+            "`plugged`? (kinds: plugged, burr)");
+  EXPECT_EQ(defects("  holes:\n    - {hole: [3, 4], kind: burr}"),
+            "test.yaml:14:7: defects.holes[0].offset_mm: missing required key `offset_mm`");
+  EXPECT_EQ(defects("  holes:\n    - {hole: [3, 4], kind: plugged, offset_mm: [0.1, 0]}"),
+            "test.yaml:14:48: defects.holes[0].offset_mm: only a burr has an offset; this hole "
+            "is plugged");
+  EXPECT_EQ(defects("  holes:\n    - {hole: [3, 4], kind: plugged}\n"
+                    "    - {hole: [30, 4], kind: plugged}"),
+            "test.yaml:15:14: defects.holes[1].hole: (30, 4) is outside the 23 x 19 grid (i in "
+            "0..22, j in 0..18)");
+  EXPECT_CONTAINS(defects("  holes:\n    - {hole: [11, 9], kind: plugged}"),
+                  "test.yaml:14:14: defects.holes[0].hole: (11, 9) is the origin hole: the three "
+                  "large holes fix the plate's frame");
+  EXPECT_EQ(defects("  holes:\n    - {hole: [5, 6], kind: burr, offset_mm: [0.8, 0]}"),
+            "test.yaml:14:45: defects.holes[0].offset_mm: must be shorter than 0.75 mm ((raster "
+            "- hole diameter) / 2) so that neighbouring cavities never overlap, got 0.8 mm");
+  EXPECT_EQ(defects("  holes:\n    - {hole: [5, 6], kind: burr, offset_mm: [0.1]}"),
+            "test.yaml:14:45: defects.holes[0].offset_mm: expected a list of 2 numbers, got 1 "
+            "element");
+  EXPECT_EQ(defects("  holes: {hole: [5, 6]}"),
+            "test.yaml:13:10: defects.holes: expected a list of defects ({hole: [i, j], kind: "
+            "plugged} or {hole: [i, j], kind: burr, offset_mm: [x, y]})");
+  EXPECT_EQ(defects("  random: {fraction: 0.6, seed: 3}"),
+            "test.yaml:13:22: defects.random.fraction: must be in [0, 0.5], got 0.6");
+  EXPECT_EQ(defects("  random: {fraction: 0.05, seed: -3}"),
+            "test.yaml:13:34: defects.random.seed: must be >= 0, got -3");
+  EXPECT_EQ(defects("  random: {fraction: 0.05, burr_offset_mm: 1}"),
+            "test.yaml:13:44: defects.random.burr_offset_mm: must be shorter than 0.75 mm "
+            "((raster - hole diameter) / 2) so that neighbouring cavities never overlap, got 1 mm");
+  EXPECT_EQ(defects("  random: {seed: 3}"),
+            "test.yaml:13:3: defects.random.fraction: missing required key `fraction`");
+  EXPECT_EQ(defects("  random: {fraction: 0.05, sed: 3}"),
+            "test.yaml:13:28: defects.random.sed: unknown key `sed`; did you mean `seed`?");
+  EXPECT_EQ(defects("  hole: []"),
+            "test.yaml:13:3: defects.hole: unknown key `hole`; did you mean `holes`?");
 }
 
 TEST(SceneFile, MinimalFileTakesTheDefaults) {

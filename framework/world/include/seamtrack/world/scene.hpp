@@ -82,7 +82,8 @@ std::vector<GeometryProblem> scan_problems(const std::vector<ScanPass>& passes);
 std::vector<std::filesystem::path> scene_directories();
 
 // Loads a scene file: a path to a YAML file, or a built-in name ("cone-plate-small",
-// "cone-plate-large", "lap-joint", "v-groove-pipe") looked up as NAME.yaml in scene_directories().
+// "cone-plate-small-dirty", "cone-plate-large", "lap-joint", "v-groove-pipe") looked up as
+// NAME.yaml in scene_directories().
 // Errors name the file and, for bad content, the key path and line:column.
 Result<std::shared_ptr<const Scene>> load_scene(std::string_view name_or_path);
 
