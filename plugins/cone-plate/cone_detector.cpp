@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <optional>
 
 #include <fmt/format.h>
@@ -108,8 +109,9 @@ std::optional<Plane> fit_plane(const std::vector<Eigen::Vector3d>& points,
   return plane;
 }
 
-// The top surface: a plane fitted to the points that stay within a shrinking band about it, so
-// that the holes, the floor beyond the plate and stray points drop out.
+// The top surface: a first guess by RANSAC, then a plane fitted to the points that stay within a
+// shrinking band about it, so that the holes, the floor beyond the plate and stray points drop
+// out.
 std::optional<Plane> top_surface(const PointGrid& all, const Eigen::Vector3d& toward_sensor) {
   // A plane has three degrees of freedom: every 8th point fits it as well as all of them.
   struct Sample {
@@ -117,23 +119,63 @@ std::optional<Plane> top_surface(const PointGrid& all, const Eigen::Vector3d& to
   } g;
   g.points.reserve(all.points.size() / 8 + 1);
   for (std::size_t i = 0; i < all.points.size(); i += 8) g.points.push_back(all.points[i]);
-  std::vector<char> keep(g.points.size(), 1);
-  // The first guess: square to the sensor's view (the plate faces the sensor within some 20 deg).
-  std::optional<Plane> plane = Plane{};
-  plane->normal = toward_sensor.normalized();
-  plane->point = g.points.empty() ? Eigen::Vector3d::Zero() : g.points.front();
   if (g.points.size() < 3) return std::nullopt;
-  // Start from the level of the highest points, so that a floor beside the plate (seen by more of
-  // the line than the plate) does not win: the 85th percentile of the heights is on the top
-  // surface whenever the plate fills more than 15 % of the scan.
-  std::vector<double> heights(g.points.size());
-  for (std::size_t i = 0; i < g.points.size(); ++i) heights[i] = plane->height(g.points[i]);
-  std::nth_element(heights.begin(), heights.begin() + std::ptrdiff_t(heights.size() * 85 / 100),
-                   heights.end());
-  const double top = heights[heights.size() * 85 / 100];
+  // The first guess by RANSAC on a few thousand points: planes through three of them that face
+  // the sensor (within 40 deg), scored by the points within 0.3 mm. The floor beside the plate
+  // can hold more points than the plate (far views see twice the plate's width), so of the
+  // well-supported planes (at least a third of the best one's support) the one nearest the sensor
+  // wins: the plate's top is above the floor.
+  const std::size_t stride = std::max<std::size_t>(1, g.points.size() / 3000);
+  std::vector<Eigen::Vector3d> few;
+  for (std::size_t i = 0; i < g.points.size(); i += stride) few.push_back(g.points[i]);
+  const Eigen::Vector3d up = toward_sensor.normalized();
+  struct Candidate {
+    Plane plane;
+    int support = 0;
+    double level = 0;  // height of its inliers' centroid along `up`
+  };
+  std::vector<Candidate> candidates;
+  std::uint64_t state = 0x9e3779b97f4a7c15ULL;  // a fixed seed: the same scan, the same plane
+  auto next = [&] {
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    return static_cast<std::size_t>(state % few.size());
+  };
+  for (int trial = 0; trial < 300 && few.size() >= 3; ++trial) {
+    const Eigen::Vector3d& a = few[next()];
+    const Eigen::Vector3d& b = few[next()];
+    const Eigen::Vector3d& c = few[next()];
+    Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.norm() < 1e-9) continue;
+    n.normalize();
+    if (n.dot(up) < 0) n = -n;
+    if (n.dot(up) < std::cos(40.0 * std::numbers::pi / 180)) continue;
+    Candidate candidate;
+    candidate.plane.normal = n;
+    candidate.plane.point = a;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& x : few)
+      if (std::abs(n.dot(x - a)) < 0.3) ++candidate.support, sum += x;
+    if (candidate.support < 10) continue;
+    candidate.level = up.dot(sum / candidate.support);
+    candidates.push_back(candidate);
+  }
+  if (candidates.empty()) return std::nullopt;
+  int best_support = 0;
+  for (const Candidate& c : candidates) best_support = std::max(best_support, c.support);
+  const Candidate* chosen = nullptr;
+  for (const Candidate& c : candidates) {
+    if (3 * c.support < best_support) continue;
+    // Nearer the sensor by more than 1 mm wins; on one level, the better supported.
+    if (!chosen || c.level > chosen->level + 1.0 ||
+        (std::abs(c.level - chosen->level) <= 1.0 && c.support > chosen->support))
+      chosen = &c;
+  }
+  std::optional<Plane> plane = chosen->plane;
+  std::vector<char> keep(g.points.size(), 1);
+  std::vector<double> heights;
   for (std::size_t i = 0; i < g.points.size(); ++i)
-    keep[i] = std::abs(plane->height(g.points[i]) - top) < 4.0;
-  for (double band : {2.0, 1.0, 0.5, 0.25, 0.1, 0.0, 0.0, -1.0}) {
+    keep[i] = std::abs(plane->height(g.points[i])) < 1.0;
+  for (double band : {0.5, 0.25, 0.1, 0.0, 0.0, -1.0}) {
     plane = fit_plane(g.points, keep, toward_sensor);
     if (!plane) return std::nullopt;
     heights.clear();

@@ -18,14 +18,14 @@ NoiseModel NoiseModel::paper() {
   NoiseModel n;
   n.image_noise_dn = 2.0;
   n.speckle_intensity = 0.15;
-  n.speckle_centre_px = 0.05;
-  n.robot_pose_mm = 0.03;
-  n.robot_pose_deg = 0.005;
-  n.robot_report_mm = 0.01;
-  n.robot_report_deg = 0.001;
+  n.speckle_centre_px = 0.1;
+  n.robot_pose_mm = 0.04;
+  n.robot_pose_deg = 0.008;
+  n.robot_report_mm = 0.05;
+  n.robot_report_deg = 0.002;
   n.time_offset_ms = 1.5;
-  n.time_jitter_ms = 0.5;
-  n.profile_mode_centre_px = 0.06;
+  n.time_jitter_ms = 2.0;
+  n.profile_mode_centre_px = 0.105;  // sqrt(0.1^2 + the extraction's 0.033^2)
   return n;
 }
 
