@@ -36,7 +36,8 @@ gtest_discover_tests(scan_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIME
 # `seamtrack calibrate` end to end on the virtual cell: tens of seconds per test, so slow.
 add_executable(calibrate_tests integration/calibrate_test.cpp)
 target_include_directories(calibrate_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(calibrate_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_link_libraries(calibrate_tests PRIVATE seamtrack-world nlohmann_json::nlohmann_json
+  GTest::gtest_main)
 target_compile_definitions(calibrate_tests PRIVATE
   SEAMTRACK_FIXTURE_PLUGIN_DIR="${FIXTURE_PLUGIN_DIR}"
   SEAMTRACK_PLUGIN_OUTPUT_DIR="${SEAMTRACK_PLUGIN_OUTPUT_DIR}"

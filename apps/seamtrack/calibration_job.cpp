@@ -93,6 +93,43 @@ std::pair<double, std::size_t> observation_change(const std::vector<ReferenceObs
           unmatched + (a.size() > b.size() - unmatched ? a.size() - (b.size() - unmatched) : 0)};
 }
 
+// Holes whose mean deviation over the scans that saw them (at least 4) is beyond 5 standard
+// errors of the scatter along an axis, and above 0.05 mm: the plate is not as its file says
+// there. Keyed by grid index, with a description for the report.
+std::map<std::pair<int, int>, std::string> consistently_deviating_holes(
+    const ConeCalibrationProblem& problem) {
+  struct Sum {
+    Eigen::Vector3d total = Eigen::Vector3d::Zero();
+    int n = 0;
+  };
+  std::map<std::pair<int, int>, Sum> by_hole;
+  std::vector<Eigen::Vector3d> used;
+  for (std::size_t i = 0; i < problem.observations.size(); ++i) {
+    if (!problem.rejected.empty() && problem.rejected[i] != Rejection::none) continue;
+    const auto& o = problem.observations[i];
+    Sum& s = by_hole[{o.hole_i, o.hole_j}];
+    s.total += problem.residuals_mm[i];
+    ++s.n;
+    used.push_back(problem.residuals_mm[i]);
+  }
+  std::map<std::pair<int, int>, std::string> found;
+  if (used.size() < 30) return found;
+  const auto axes = report::axis_statistics(used);
+  for (const auto& [hole, s] : by_hole) {
+    if (s.n < 4) continue;
+    const Eigen::Vector3d mean = s.total / s.n;
+    bool beyond = false;
+    for (int a = 0; a < 3; ++a)
+      beyond = beyond || std::abs(mean[a]) > 5 * axes[std::size_t(a)].stdev / std::sqrt(s.n);
+    if (beyond && mean.norm() > 0.05)
+      found[hole] = fmt::format(
+          "hole ({}, {}) in all {} scans: it deviates by ({:+.3f}, {:+.3f}, {:+.3f}) mm in every "
+          "one (a burr or dirt? clean the plate)",
+          hole.first, hole.second, s.n, mean.x(), mean.y(), mean.z());
+  }
+  return found;
+}
+
 json axis_json(const report::AxisStats& s) {
   return {{"mean", s.mean}, {"std", s.stdev}, {"min", s.min}, {"max", s.max}};
 }
@@ -413,12 +450,31 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
     if (round > 1 && std::abs(previous_dev - problem.dev_mm) < 0.01 * previous_dev) break;
     previous_dev = problem.dev_mm;
   }
+  // A damaged or dirty cone (a burr, a chip) moves its centre the same way in every scan, where
+  // noise does not: a hole whose mean deviation over its scans stands out is taken out of every
+  // scan, and the problem solved once more without it.
+  std::vector<std::string> defective_text;
+  if (const auto defective = consistently_deviating_holes(problem); !defective.empty()) {
+    std::vector<ReferenceObservation> kept;
+    for (const auto& o : problem.observations)
+      if (!defective.contains({o.hole_i, o.hole_j})) kept.push_back(o);
+    for (const auto& [hole, text] : defective) defective_text.push_back(text);
+    problem.observations = std::move(kept);
+    problem.warnings.clear();
+    const auto solve_started = Clock::now();
+    auto solved = optimiser->optimise(problem);
+    if (!solved) return solved.error();
+    solve_s += seconds_since(solve_started);
+    summary = *solved;
+    out.say("  {} cone{} deviating the same way in every scan left out; DEV {:.4f} mm",
+            defective.size(), defective.size() == 1 ? "" : "s", problem.dev_mm);
+  }
   const double processing_s = seconds_since(processing_started);
 
   // Results.
   std::vector<Eigen::Vector3d> used;
   std::vector<int> used_pose;
-  std::vector<std::string> rejected_text;
+  std::vector<std::string> rejected_text = defective_text;
   for (std::size_t i = 0; i < problem.observations.size(); ++i) {
     const ReferenceObservation& o = problem.observations[i];
     if (!problem.rejected.empty() && problem.rejected[i] != Rejection::none) {
