@@ -484,7 +484,7 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
       continue;
     }
     used.push_back(problem.residuals_mm[i]);
-    used_pose.push_back(o.scan);
+    used_pose.push_back(o.scan + 1);  // numbered from 1, as in the messages
   }
   const auto axes = report::axis_statistics(used);
   // Correlations among the intrinsics and the hand-eye are inherent to a laser triangulation
