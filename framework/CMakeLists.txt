@@ -11,6 +11,7 @@ add_library(seamtrack_framework SHARED
   src/sdk/atomic_file.cpp
   src/sdk/calibration.cpp
   src/sdk/component.cpp
+  src/sdk/cone_calibration.cpp
   src/sdk/error.cpp
   src/sdk/model.cpp
   src/sdk/options.cpp

@@ -1,6 +1,7 @@
 # Unit tests of the SDK and the framework, next to their code.
 add_executable(framework_tests
   calibration_test.cpp
+  cone_calibration_test.cpp
   elf_reader_test.cpp
   error_test.cpp
   options_test.cpp

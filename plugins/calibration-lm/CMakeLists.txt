@@ -4,7 +4,7 @@ add_library(calibration-lm-core STATIC
   least_squares.cpp
   lm_calibration.cpp
   observability.cpp
-  outlier_rule.cpp)
+)
 target_include_directories(calibration-lm-core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(calibration-lm-core PUBLIC seamtrack::sdk Ceres::ceres)
 set_target_properties(calibration-lm-core PROPERTIES CXX_VISIBILITY_PRESET hidden
@@ -18,7 +18,7 @@ if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
     synthetic_plate.cpp
     lm_calibration_test.cpp
     observability_test.cpp
-    outlier_rule_test.cpp)
+)
   target_link_libraries(calibration_lm_tests PRIVATE calibration-lm-core GTest::gtest_main)
   gtest_discover_tests(calibration_lm_tests DISCOVERY_TIMEOUT 60)
 endif()

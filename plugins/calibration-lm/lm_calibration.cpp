@@ -11,13 +11,11 @@
 #include <fmt/format.h>
 
 #include "observability.hpp"
-#include "outlier_rule.hpp"
 
 namespace seamtrack::lm {
 namespace {
 
-constexpr int kMaxSolves = 4;           // the first, and up to 3 more after new rejections
-constexpr double kMinOutlierMm = 0.02;  // never an outlier closer than this to the median
+constexpr int kMaxSolves = 4;  // the first, and up to 3 more after new rejections
 // The priors are weighed against the deviations' standard deviation, which only a solve
 // measures: before the first, a typical one; never below a micrometre, which no real table
 // reaches (on perfect data the priors would otherwise vanish). A solve whose estimate moves by
@@ -72,11 +70,6 @@ double residual_variance(const std::vector<Eigen::Vector3d>& residuals,
 bool failed(const ceres::Solver::Summary& summary) {
   return summary.termination_type == ceres::FAILURE ||
          summary.termination_type == ceres::USER_FAILURE;
-}
-
-bool finite(const ReferenceObservation& o) {
-  return std::isfinite(o.u_px) && std::isfinite(o.v_px) && o.reference_mm.allFinite() &&
-         o.flange_in_base.matrix().allFinite();
 }
 
 // The solves with the outlier rule between them.
@@ -160,44 +153,6 @@ Status CalibrationOptions::validate() const {
   if (!(min_singular_value >= 0 && min_singular_value < 1))
     return refuse(
         fmt::format("min_singular_value is {}: it must be in [0, 1)", min_singular_value));
-  return {};
-}
-
-Status validate(const ConeCalibrationProblem& problem) {
-  if (problem.observations.empty()) return refuse("the problem has no observations");
-  for (std::size_t i = 0; i < problem.observations.size(); ++i)
-    if (!finite(problem.observations[i]))
-      return refuse(fmt::format("observation {} holds a value that is not finite", i));
-  for (std::size_t i = 0; i < model::kParamCount; ++i) {
-    if (!std::isfinite(problem.start[i]))
-      return refuse(fmt::format("start.{} is {}: it must be finite", model::kParamNames[i],
-                                problem.start[i]));
-    if (!(problem.prior_sigma[i] >= 0 && std::isfinite(problem.prior_sigma[i])))
-      return refuse(fmt::format("prior_sigma.{} is {}: it must be 0 (no prior) or positive",
-                                model::kParamNames[i], problem.prior_sigma[i]));
-  }
-  if (std::all_of(problem.fixed.begin(), problem.fixed.end(), [](bool f) { return f; }))
-    return refuse("every parameter is fixed: nothing to estimate");
-  if (!(problem.dev_threshold_mm > 0 && std::isfinite(problem.dev_threshold_mm)))
-    return refuse(
-        fmt::format("dev_threshold_mm is {}: it must be positive", problem.dev_threshold_mm));
-  if (!(problem.dev_tolerance > 0 && problem.dev_tolerance < 1))
-    return refuse(fmt::format("dev_tolerance is {}: it must be in (0, 1)", problem.dev_tolerance));
-  if (problem.max_iterations < 1)
-    return refuse(
-        fmt::format("max_iterations is {}: it must be at least 1", problem.max_iterations));
-  if (!(problem.outlier_sigmas >= 0 && std::isfinite(problem.outlier_sigmas)))
-    return refuse(fmt::format("outlier_sigmas is {}: it must be 0 (never) or positive",
-                              problem.outlier_sigmas));
-  const model::Triangulator start(problem.start);
-  for (std::size_t i = 0; i < problem.observations.size(); ++i) {
-    const ReferenceObservation& o = problem.observations[i];
-    if (!start.sensor_point(o.u_px, o.v_px).allFinite())
-      return refuse(fmt::format(
-          "with the start parameters the viewing ray of observation {} (u {}, v {}) misses the "
-          "laser plane: check the start values (f_mm, l_mm, alpha_deg)",
-          i, o.u_px, o.v_px));
-  }
   return {};
 }
 

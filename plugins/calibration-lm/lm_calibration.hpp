@@ -15,8 +15,7 @@
 namespace seamtrack::lm {
 
 // The paper's service advice, at the end of the no-convergence warning.
-inline constexpr std::string_view kServiceWarning =
-    "check the robot's accuracy, clean the optics, check the exposure, refocus";
+inline constexpr std::string_view kServiceWarning = kCalibrationServiceWarning;
 
 std::string_view to_string(Loss loss) noexcept;
 std::optional<Loss> loss_from_string(std::string_view name) noexcept;
@@ -32,10 +31,7 @@ struct CalibrationOptions {
   [[nodiscard]] Status validate() const;
 };
 
-// An invalid_argument error naming the first problem found: no observations, a non-finite value,
-// every parameter fixed, a negative prior, a start whose rays miss the laser plane, a bad
-// threshold or tolerance.
-Status validate(const ConeCalibrationProblem& problem);
+// (The problem itself is checked by seamtrack::validate, cone_calibration.hpp.)
 
 // Solves in place: writes solution, dev_mm, residuals_mm, rejected, evaluations, covariance,
 // singular_values and weakest_direction, and appends to warnings.

@@ -1,7 +1,6 @@
 # The algorithm is a static library so that its unit tests need no plugin loading.
 add_library(calibration-powell-core STATIC
   mean_deviation.cpp
-  outlier_rejection.cpp
   powell_calibration.cpp
   powell_minimiser.cpp)
 target_include_directories(calibration-powell-core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -15,7 +14,6 @@ target_link_libraries(calibration-powell PRIVATE calibration-powell-core)
 if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
   add_executable(calibration_powell_tests
     line_search_test.cpp
-    outlier_rejection_test.cpp
     powell_calibration_test.cpp
     powell_minimiser_test.cpp)
   target_link_libraries(calibration_powell_tests PRIVATE calibration-powell-core GTest::gtest_main)

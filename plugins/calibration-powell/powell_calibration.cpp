@@ -10,7 +10,6 @@
 #include <fmt/format.h>
 
 #include "mean_deviation.hpp"
-#include "outlier_rejection.hpp"
 #include "powell_minimiser.hpp"
 
 namespace seamtrack::powell {
@@ -155,10 +154,6 @@ Search multi_start(const ConeCalibrationProblem& problem, const std::vector<Reje
   return search;
 }
 
-bool finite(const Pose& pose) {
-  return pose.matrix().allFinite();
-}
-
 // Measured minus reference for every observation, by the problem's own definition.
 std::vector<Eigen::Vector3d> deviations(const Parameters& p,
                                         const std::vector<ReferenceObservation>& observations) {
@@ -187,48 +182,6 @@ Status CalibrationOptions::validate() const {
     return refuse(fmt::format("max_iterations is {}: it must be at least 1", max_iterations));
   if (!(line_tolerance > 0 && line_tolerance < 1))
     return refuse(fmt::format("line_tolerance is {}: it must be in (0, 1)", line_tolerance));
-  return {};
-}
-
-Status validate(const ConeCalibrationProblem& problem) {
-  auto refuse = [](std::string message) {
-    return Status(make_error(ErrorCode::invalid_argument, std::move(message)));
-  };
-  if (problem.observations.empty())
-    return refuse("the problem has no observations: detect the plate's cones first");
-  for (std::size_t i = 0; i < problem.observations.size(); ++i) {
-    const ReferenceObservation& o = problem.observations[i];
-    if (!std::isfinite(o.u_px) || !std::isfinite(o.v_px) || !o.reference_mm.allFinite() ||
-        !finite(o.flange_in_base))
-      return refuse(fmt::format(
-          "observation {} (scan {}, cone {},{}) has a value that is not finite: u {}, v {}, "
-          "reference [{}, {}, {}], or its flange pose",
-          i, o.scan, o.hole_i, o.hole_j, o.u_px, o.v_px, o.reference_mm.x(), o.reference_mm.y(),
-          o.reference_mm.z()));
-  }
-  for (std::size_t i = 0; i < model::kParamCount; ++i)
-    if (!std::isfinite(problem.start[i]))
-      return refuse(fmt::format("the start value of {} is {}: it must be finite",
-                                model::kParamNames[i], problem.start[i]));
-  if (std::all_of(problem.fixed.begin(), problem.fixed.end(), [](bool f) { return f; }))
-    return refuse("every parameter is fixed: there is nothing to optimise");
-  if (!(problem.dev_threshold_mm > 0))
-    return refuse(
-        fmt::format("dev_threshold_mm is {}: it must be positive", problem.dev_threshold_mm));
-  if (!(problem.dev_tolerance > 0 && problem.dev_tolerance < 1))
-    return refuse(fmt::format("dev_tolerance is {}: it must be in (0, 1)", problem.dev_tolerance));
-  if (!(problem.outlier_sigmas >= 0 && std::isfinite(problem.outlier_sigmas)))
-    return refuse(fmt::format("outlier_sigmas is {}: it must be 0 (never) or positive",
-                              problem.outlier_sigmas));
-  const model::Triangulator start(problem.start);
-  for (std::size_t i = 0; i < problem.observations.size(); ++i) {
-    const ReferenceObservation& o = problem.observations[i];
-    if (!start.sensor_point(o.u_px, o.v_px).allFinite())
-      return refuse(fmt::format(
-          "with the start parameters the viewing ray of observation {} (u {}, v {}) misses the "
-          "laser plane: check the start values (f_mm, l_mm, alpha_deg)",
-          i, o.u_px, o.v_px));
-  }
   return {};
 }
 

@@ -15,8 +15,7 @@
 namespace seamtrack::powell {
 
 // The paper's service warning, in every no_convergence message.
-inline constexpr std::string_view kServiceWarning =
-    "check the robot's accuracy, clean the optics, check the exposure, refocus";
+inline constexpr std::string_view kServiceWarning = kCalibrationServiceWarning;
 
 struct CalibrationOptions {
   int max_restarts = 20;         // Powell runs, the first one included
@@ -32,9 +31,7 @@ struct CalibrationOptions {
 // (about 0.1 mm on the plate, or a pixel in the image); see README.md.
 const model::Parameters& parameter_scales();
 
-// An invalid_argument error naming the first problem found: no observations, a non-finite value,
-// every parameter fixed, a start whose rays miss the laser plane, or a bad tolerance.
-Status validate(const ConeCalibrationProblem& problem);
+// (The problem itself is checked by seamtrack::validate, cone_calibration.hpp.)
 
 // Solves in place: writes solution, dev_mm, residuals_mm, rejected, evaluations and warnings, and
 // clears the covariance and singular-value outputs (this optimiser does not compute them).

@@ -258,14 +258,13 @@ TEST(Solve, RefusesProblemsItCannotSolve) {
   bad_start.start[f_mm] = std::numeric_limits<double>::infinity();
   r = solve(bad_start, {});
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("start value of f_mm is inf"), std::string::npos)
-      << r.error().message;
+  EXPECT_NE(r.error().message.find("start.f_mm is inf"), std::string::npos) << r.error().message;
 
   ConeCalibrationProblem all_fixed = make_problem(exact_table());
   all_fixed.fixed.fill(true);
   r = solve(all_fixed, {});
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("nothing to optimise"), std::string::npos);
+  EXPECT_NE(r.error().message.find("nothing to estimate"), std::string::npos);
 }
 
 }  // namespace

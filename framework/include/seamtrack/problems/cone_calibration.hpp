@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 
+#include "seamtrack/error.hpp"
 #include "seamtrack/model.hpp"
 #include "seamtrack/optimiser.hpp"
 #include "seamtrack/pose.hpp"
@@ -105,5 +106,38 @@ inline double mean_deviation_mm(const model::Parameters& p,
   }
   return n ? sum / double(n) : std::numeric_limits<double>::quiet_NaN();
 }
+
+// ---- Shared by every optimiser of this problem ----
+
+// The paper's service warning, for a DEV above the threshold or no convergence.
+inline constexpr std::string_view kCalibrationServiceWarning =
+    "check the robot's accuracy, clean the optics, check the exposure, refocus";
+
+// Every input of the problem that an optimiser relies on: observations present and finite,
+// start finite with every viewing ray on the laser plane, priors >= 0, something free, the
+// convergence rule's values in range. The message names the field.
+Status validate(const ConeCalibrationProblem& problem);
+
+// The outlier rule: per axis of the plate frame, the robust standard deviation of the residuals
+// over the rows in use (1.4826 times the median absolute deviation from the median: sigma for
+// Gaussian scatter, unmoved by a few wild rows). A row with any axis more than `sigmas` of those
+// and more than `min_mm` from that axis's median is an outlier (dirt, a burr, a misdetection).
+// The floor keeps near-perfect data, whose tiny scatter would make any row an outlier, whole.
+inline constexpr double kMinOutlierMm = 0.02;
+
+struct AxisScatter {
+  Eigen::Vector3d median = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma = Eigen::Vector3d::Zero();
+};
+
+// Over the rows whose `rejected` entry is none (all rows when `rejected` is empty); zeros when no
+// row is in use. The median of an even count is the upper of the middle two.
+AxisScatter robust_scatter(const std::vector<Eigen::Vector3d>& residuals,
+                           const std::vector<Rejection>& rejected);
+
+// Marks the rows in use that break the rule as Rejection::outlier (`rejected` is sized to the
+// residuals if it is not); returns how many it marked.
+std::size_t mark_outliers(const std::vector<Eigen::Vector3d>& residuals, double sigmas,
+                          double min_mm, std::vector<Rejection>& rejected);
 
 }  // namespace seamtrack

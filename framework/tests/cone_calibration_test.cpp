@@ -1,10 +1,10 @@
-#include "outlier_rule.hpp"
+#include "seamtrack/problems/cone_calibration.hpp"
 
 #include <random>
 
 #include <gtest/gtest.h>
 
-namespace seamtrack::lm {
+namespace seamtrack {
 namespace {
 
 std::vector<Eigen::Vector3d> gaussian_rows(std::size_t n, const Eigen::Vector3d& sigma,
@@ -62,5 +62,39 @@ TEST(MarkOutliers, LeavesRejectedRowsOutOfTheScatter) {
   EXPECT_EQ(rejected[1], Rejection::outlier);
 }
 
+ConeCalibrationProblem one_row_problem() {
+  ConeCalibrationProblem p;
+  p.start[model::cu_px] = 640;
+  p.start[model::cv_px] = 512;
+  p.start[model::f_mm] = 8;
+  p.start[model::du_mm] = p.start[model::dv_mm] = 0.0048;
+  p.start[model::l_mm] = 55;
+  p.start[model::alpha_deg] = 20;
+  p.observations.push_back({640, 512, Pose::Identity(), Eigen::Vector3d::Zero(), 0, 1, 2});
+  return p;
+}
+
+TEST(ValidateProblem, AcceptsAUsableProblemAndNamesWhatIsWrongOtherwise) {
+  EXPECT_TRUE(validate(one_row_problem()));
+  ConeCalibrationProblem p = one_row_problem();
+  p.observations.clear();
+  EXPECT_NE(validate(p).error().message.find("no observations"), std::string::npos);
+  p = one_row_problem();
+  p.observations[0].v_px = NAN;
+  EXPECT_NE(validate(p).error().message.find("observation 0 (scan 0, cone 1,2)"),
+            std::string::npos);
+  p = one_row_problem();
+  p.prior_sigma[model::l_mm] = -1;
+  EXPECT_NE(validate(p).error().message.find("prior_sigma.l_mm is -1"), std::string::npos);
+  p = one_row_problem();
+  p.fixed.fill(true);
+  EXPECT_NE(validate(p).error().message.find("every parameter is fixed"), std::string::npos);
+  p = one_row_problem();
+  p.start[model::alpha_deg] = 0;  // the top row's ray then misses the plane behind the camera
+  p.observations[0].v_px = 0;
+  p.start[model::l_mm] = -55;
+  EXPECT_NE(validate(p).error().message.find("misses the laser plane"), std::string::npos);
+}
+
 }  // namespace
-}  // namespace seamtrack::lm
+}  // namespace seamtrack
