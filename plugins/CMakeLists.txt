@@ -1,4 +1,5 @@
 # Detector and optimiser plugins: one add_subdirectory() per folder (see README.md).
 add_subdirectory(cone-plate)
+add_subdirectory(calibration-testing)
 add_subdirectory(calibration-powell)
 add_subdirectory(calibration-lm)

@@ -14,11 +14,8 @@ seamtrack_add_plugin(calibration-lm SOURCES calibration_lm.cpp)
 target_link_libraries(calibration-lm PRIVATE calibration-lm-core)
 
 if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
-  add_executable(calibration_lm_tests
-    synthetic_plate.cpp
-    lm_calibration_test.cpp
-    observability_test.cpp
-)
-  target_link_libraries(calibration_lm_tests PRIVATE calibration-lm-core GTest::gtest_main)
+  add_executable(calibration_lm_tests lm_calibration_test.cpp observability_test.cpp)
+  target_link_libraries(calibration_lm_tests PRIVATE calibration-lm-core calibration-test-table
+    GTest::gtest_main)
   gtest_discover_tests(calibration_lm_tests DISCOVERY_TIMEOUT 60)
 endif()

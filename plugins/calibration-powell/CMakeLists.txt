@@ -16,6 +16,7 @@ if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
     line_search_test.cpp
     powell_calibration_test.cpp
     powell_minimiser_test.cpp)
-  target_link_libraries(calibration_powell_tests PRIVATE calibration-powell-core GTest::gtest_main)
+  target_link_libraries(calibration_powell_tests PRIVATE calibration-powell-core
+    calibration-test-table GTest::gtest_main)
   gtest_discover_tests(calibration_powell_tests DISCOVERY_TIMEOUT 60)
 endif()

@@ -2,6 +2,7 @@
 // 15 poses (three heights, level and tilted by 10 degrees about X and Y), with image points made
 // exactly by the true model, solved from the datasheet.
 #include "powell_calibration.hpp"
+#include "synthetic_plate.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -16,92 +17,17 @@ namespace {
 
 using namespace model;
 
-// The virtual head's datasheet (framework/virtual-cell/src/world.cpp): 1280 x 1024 px of 4.8 um,
-// f = 8 mm, L = 55 mm, alpha = 20 deg, the sensor 210 mm below the flange.
-Parameters datasheet() {
-  Parameters p{};
-  p[cu_px] = 640;
-  p[cv_px] = 512;
-  p[f_mm] = 8;
-  p[du_mm] = 0.0048;
-  p[dv_mm] = 0.0048;
-  p[l_mm] = 55;
-  p[alpha_deg] = 20;
-  p[hand_eye_z_mm] = 210;
-  return p;
-}
-
-// The start: the datasheet, and the plate's pose as taught roughly on the pendant.
+// The shared synthetic table (plugins/calibration-testing): the start, the truth, and one row per
+// cone and pose.
 Parameters start_parameters() {
-  Parameters p = datasheet();
-  set_user_frame_pose(p, pose_from_yaskawa({601.0, -0.8, 0.5, 0.2, -0.15, 0.3}));
-  return p;
+  return synthetic::start();
 }
-
-// The truth: a real head deviates from its datasheet, the plate lies at (600, 0, 0).
 Parameters truth() {
-  Parameters p = datasheet();
-  p[cu_px] += 12;
-  p[cv_px] += 12;
-  p[l_mm] *= 1.01;
-  p[alpha_deg] += 0.6;
-  p[theta_deg] = 0.3;
-  for (std::size_t i = hand_eye_x_mm; i <= hand_eye_z_mm; ++i) p[i] += 1.5;
-  for (std::size_t i = hand_eye_rx_deg; i <= hand_eye_rz_deg; ++i) p[i] += 0.7;
-  set_user_frame_pose(p, pose_from_yaskawa({600, 0, 0, 0, 0, 0}));
-  return p;
+  return synthetic::truth();
 }
-
-Pose pose_of(const Mat3<double>& rotation, const Eigen::Vector3d& translation) {
-  Pose pose = Pose::Identity();
-  pose.linear() = rotation;
-  pose.translation() = translation;
-  return pose;
-}
-
-// One observation per cone and pose, the robot moving along the plate's X axis until the cone is
-// on the laser plane; cones outside the image are not seen. `half_i` x `half_j`: the grid's extent
-// in holes either side of the centre.
 std::vector<ReferenceObservation> observe_plate(const Parameters& truth, int half_i, int half_j) {
-  constexpr double kPitchMm = 4;
-  const Pose plate_in_base = user_frame_pose(truth);
-  const Pose flange_from_sensor = hand_eye_pose(truth).inverse();
-  // Level: X_S along the plate's X (the scan direction), Z_S down into the plate.
-  const Mat3<double> level = rotation_zyx_deg(180.0, 0.0, 0.0);
-  const Mat3<double> tilts[] = {rotation_zyx_deg(0.0, 0.0, 0.0), rotation_zyx_deg(10.0, 0.0, 0.0),
-                                rotation_zyx_deg(-10.0, 0.0, 0.0), rotation_zyx_deg(0.0, 10.0, 0.0),
-                                rotation_zyx_deg(0.0, -10.0, 0.0)};
-  std::vector<ReferenceObservation> observations;
-  int scan = 0;
-  for (double depth : {-40.0, 0.0, 40.0}) {  // the plate's centre at Z_S = depth
-    for (const Mat3<double>& tilt : tilts) {
-      const Mat3<double> axes = tilt * level;  // of S in the plate frame
-      const Eigen::Vector3d origin = -depth * axes.col(2);
-      for (int i = -half_i; i <= half_i; ++i) {
-        for (int j = -half_j; j <= half_j; ++j) {
-          const Eigen::Vector3d cone(kPitchMm * i, kPitchMm * j, 0);
-          // Along X until X_S of the cone is 0.
-          const double s = axes.col(0).dot(cone - origin) / axes.col(0).x();
-          const Pose sensor_in_plate = pose_of(axes, origin + s * Eigen::Vector3d::UnitX());
-          const Eigen::Vector3d sensor = sensor_in_plate.inverse() * cone;
-          const auto image = image_point(truth, sensor);
-          if (!image || image->x() < 0 || image->x() > 1279 || image->y() < 0 || image->y() > 1023)
-            continue;
-          ReferenceObservation o;
-          o.u_px = image->x();
-          o.v_px = image->y();
-          o.flange_in_base = plate_in_base * sensor_in_plate * flange_from_sensor;
-          o.reference_mm = cone;
-          o.scan = scan;
-          o.hole_i = i;
-          o.hole_j = j;
-          observations.push_back(o);
-        }
-      }
-      ++scan;
-    }
-  }
-  return observations;
+  return synthetic::observe_plate(truth, synthetic::calibration_poses(), 2 * half_i + 1,
+                                  2 * half_j + 1);
 }
 
 ConeCalibrationProblem make_problem(std::vector<ReferenceObservation> observations) {
@@ -251,8 +177,9 @@ TEST(Solve, RefusesProblemsItCannotSolve) {
   ConeCalibrationProblem nan = make_problem(table);
   r = solve(nan, {});
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("observation 3 (scan 0, cone -5,-1)"), std::string::npos)
-      << r.error().message;
+  const std::string named = "observation 3 (scan 0, cone " + std::to_string(table[3].hole_i) + "," +
+                            std::to_string(table[3].hole_j) + ")";
+  EXPECT_NE(r.error().message.find(named), std::string::npos) << r.error().message;
 
   ConeCalibrationProblem bad_start = make_problem(exact_table());
   bad_start.start[f_mm] = std::numeric_limits<double>::infinity();

@@ -1,20 +1,13 @@
 #include "synthetic_plate.hpp"
 
-namespace seamtrack::lm::synthetic {
+#include "seamtrack/virtual/world.hpp"
+
+namespace seamtrack::synthetic {
 
 using namespace model;
 
 Parameters datasheet() {
-  Parameters p{};
-  p[cu_px] = 640;
-  p[cv_px] = 512;
-  p[f_mm] = 8;
-  p[du_mm] = 0.0048;
-  p[dv_mm] = 0.0048;
-  p[l_mm] = 55;
-  p[alpha_deg] = 20;
-  p[hand_eye_z_mm] = 210;
-  return p;
+  return virtual_cell::virtual_head_datasheet();
 }
 
 Parameters truth() {
@@ -45,9 +38,10 @@ PoseSet calibration_poses() {
   return {.depths_mm = {-40, 0, 40}, .tilts = {{0, 0}, {10, 0}, {-10, 0}, {0, 10}, {0, -10}}};
 }
 
-std::vector<ReferenceObservation> observe_plate(const Parameters& truth, const PoseSet& poses) {
+std::vector<ReferenceObservation> observe_plate(const Parameters& truth, const PoseSet& poses,
+                                                int columns, int rows) {
   constexpr double kPitchMm = 4;
-  constexpr int kColumns = 21, kRows = 16;  // 80 x 60 mm about the plate's origin
+  const int kColumns = columns, kRows = rows;
   const Pose plate_in_base = user_frame_pose(truth);
   const Pose sensor_in_flange = hand_eye_pose(truth);
   // Level: X_S along the plate's X (the direction of travel), Z_S down into the plate.
@@ -89,4 +83,4 @@ std::vector<ReferenceObservation> observe_plate(const Parameters& truth, const P
   return table;
 }
 
-}  // namespace seamtrack::lm::synthetic
+}  // namespace seamtrack::synthetic
