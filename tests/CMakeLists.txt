@@ -33,18 +33,23 @@ target_compile_definitions(scan_tests PRIVATE
 add_dependencies(scan_tests seamtrack ${plugins})
 gtest_discover_tests(scan_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 600)
 
-# `seamtrack calibrate` end to end on the virtual cell: tens of seconds per test, so slow.
-add_executable(calibrate_tests integration/calibrate_test.cpp)
-target_include_directories(calibrate_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(calibrate_tests PRIVATE seamtrack-world nlohmann_json::nlohmann_json
-  GTest::gtest_main)
-target_compile_definitions(calibrate_tests PRIVATE
-  SEAMTRACK_FIXTURE_PLUGIN_DIR="${FIXTURE_PLUGIN_DIR}"
-  SEAMTRACK_PLUGIN_OUTPUT_DIR="${SEAMTRACK_PLUGIN_OUTPUT_DIR}"
-  SEAMTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SEAMTRACK_PROGRAM="$<TARGET_FILE:seamtrack>")
-add_dependencies(calibrate_tests seamtrack ${plugins})
-gtest_discover_tests(calibrate_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 900)
+# `seamtrack calibrate` end to end on the virtual cell: profile mode on the small plate in the
+# default suite (about 20 s); the dirty plate, the large plate and image mode labelled slow.
+foreach(suite calibrate calibrate_slow)
+  add_executable(${suite}_tests integration/${suite}_test.cpp)
+  target_include_directories(${suite}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/integration
+    ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${suite}_tests PRIVATE seamtrack-world nlohmann_json::nlohmann_json
+    GTest::gtest_main)
+  target_compile_definitions(${suite}_tests PRIVATE
+    SEAMTRACK_FIXTURE_PLUGIN_DIR="${FIXTURE_PLUGIN_DIR}"
+    SEAMTRACK_PLUGIN_OUTPUT_DIR="${SEAMTRACK_PLUGIN_OUTPUT_DIR}"
+    SEAMTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SEAMTRACK_PROGRAM="$<TARGET_FILE:seamtrack>")
+  add_dependencies(${suite}_tests seamtrack ${plugins})
+endforeach()
+gtest_discover_tests(calibrate_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+gtest_discover_tests(calibrate_slow_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 1800)
 
 # The conformance kit on every plugin the project builds, and on the good fixtures.
 set(plain_plugins ${plugins})

@@ -1,48 +1,10 @@
-// `seamtrack calibrate` end to end on the virtual cell (profile mode, noise: paper): the issue's
-// targets on the hold-out poses, the acceptance interface of the JSON, the files, the history,
-// and the refusals that must leave the last good calibration in place.
-#include <unistd.h>
+// `seamtrack calibrate` end to end on the virtual cell, profile mode (the default suite): the
+// issue's targets on the small plate's hold-out poses, the acceptance interface of the JSON, the
+// files, the history, and the refusals that must leave the last good calibration in place.
+#include "calibrate_fixture.hpp"
 
-#include <fstream>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-
-#include "run_cli.hpp"
-#include "seamtrack/world/cone_plate.hpp"
-#include "seamtrack/world/scene.hpp"
-
+namespace calibrate_test {
 namespace {
-
-namespace fs = std::filesystem;
-using nlohmann::json;
-using testcli::run_in;
-using testcli::slurp;
-using testpaths::kSourceDir;
-
-class Calibrate : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("seamtrack-calibrate-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-  // The example manifest with `calibration:` lines replaced.
-  fs::path manifest(const std::string& example, const std::string& calibration_lines) {
-    std::ifstream in(fs::path(kSourceDir) / "examples/cells" / example);
-    std::string text((std::istreambuf_iterator<char>(in)), {});
-    text = text.substr(0, text.find("calibration:"));
-    const fs::path file = dir_ / example;
-    std::ofstream(file) << text << "calibration:\n" << calibration_lines;
-    return file;
-  }
-  fs::path dir_;
-};
 
 TEST_F(Calibrate, SmallPlateFromTheDatasheetMeetsTheHoldOutTargets) {
   const fs::path cell =
@@ -79,44 +41,6 @@ TEST_F(Calibrate, SmallPlateFromTheDatasheetMeetsTheHoldOutTargets) {
   EXPECT_EQ(json::parse(slurp(dir_ / "h.json"))["entries"].size(), 1u);
 }
 
-TEST_F(Calibrate, FivePercentDirtyConesAreRejectedByNameAndTheTargetsStillHold) {
-  // The world's plate has 22 corrupted regular holes (cone-plate-small-dirty.yaml: half plugged,
-  // half with a 0.3 mm burr); the detector describes the clean plate, as a user's file would.
-  std::ifstream in(fs::path(kSourceDir) / "examples/cells/calibrate-small-plate.yaml");
-  std::string text((std::istreambuf_iterator<char>(in)), {});
-  const std::string scene = "  scene: cone-plate-small\n";
-  text.replace(text.find(scene), scene.size(), "  scene: cone-plate-small-dirty\n");
-  const fs::path cell = dir_ / "dirty.yaml";
-  std::ofstream(cell) << text;
-  const auto r = run_in(dir_, "calibrate '" + cell.string() + "' --out cal --json cal.json");
-  ASSERT_EQ(r.code, 0) << r.out << r.err;
-  const json j = json::parse(slurp(dir_ / "cal.json"));
-  EXPECT_TRUE(j["converged"].get<bool>());
-  EXPECT_LE(j["truth"]["holdout_rms_mm"]["x"].get<double>(), 0.04);
-  EXPECT_LE(j["truth"]["holdout_rms_mm"]["y"].get<double>(), 0.02);
-  EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.02);
-  // Every burr hole is named among the rejected points (in most of the scans that saw it).
-  auto loaded = seamtrack::world::load_scene("cone-plate-small-dirty");
-  ASSERT_TRUE(loaded) << loaded.error().message;
-  const auto plate = std::dynamic_pointer_cast<const seamtrack::world::ConePlate>(*loaded);
-  ASSERT_TRUE(plate);
-  const std::string rejected = j["rejected_points"].dump();
-  int burrs = 0;
-  for (const auto& hole : plate->holes()) {
-    if (hole.defect != seamtrack::world::ConePlate::Defect::burr) continue;
-    ++burrs;
-    EXPECT_NE(
-        rejected.find("hole (" + std::to_string(hole.i) + ", " + std::to_string(hole.j) + ")"),
-        std::string::npos)
-        << "burr hole (" << hole.i << ", " << hole.j << ") not rejected";
-  }
-  EXPECT_EQ(burrs, 11);
-  std::printf("%zu rejected points, hold-out RMS %.4f / %.4f / %.4f mm\n",
-              j["rejected_points"].size(), j["truth"]["holdout_rms_mm"]["x"].get<double>(),
-              j["truth"]["holdout_rms_mm"]["y"].get<double>(),
-              j["truth"]["holdout_rms_mm"]["z"].get<double>());
-}
-
 TEST_F(Calibrate, APlateOutOfViewIsRefusedAndTheLastGoodCalibrationStays) {
   fs::create_directories(dir_ / "cal");
   std::ofstream(dir_ / "cal/calibration.json") << "the last good one";
@@ -138,3 +62,4 @@ TEST_F(Calibrate, BadCalibrationSettingsAreRefusedWithTheirKey) {
 }
 
 }  // namespace
+}  // namespace calibrate_test
