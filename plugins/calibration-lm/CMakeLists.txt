@@ -12,6 +12,10 @@ set_target_properties(calibration-lm-core PROPERTIES CXX_VISIBILITY_PRESET hidde
 
 seamtrack_add_plugin(calibration-lm SOURCES calibration_lm.cpp)
 target_link_libraries(calibration-lm PRIVATE calibration-lm-core)
+# Ceres brings glog and gflags, whose static registries are not freed when they are unloaded
+# (LeakSanitizer reports them after every `seamtrack plugins`): once loaded, this plugin stays
+# loaded (dlclose keeps it, and with it those libraries).
+target_link_options(calibration-lm PRIVATE "LINKER:-z,nodelete")
 
 if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
   add_executable(calibration_lm_tests lm_calibration_test.cpp observability_test.cpp)
