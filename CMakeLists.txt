@@ -34,6 +34,11 @@ if(SEAMTRACK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen assumes an unaligned malloc under ASan and then allocates with its own aligned
+  # allocator, while Debian's (uninstrumented) Ceres frees the same Eigen types with plain free:
+  # one template, two allocators, a bad free. ASan's malloc is 16-byte aligned on x86-64 like
+  # glibc's, so tell Eigen so, and both agree.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
