@@ -10,15 +10,9 @@ namespace {
 TEST_F(Calibrate, FivePercentDirtyConesAreRejectedByNameAndTheTargetsStillHold) {
   // The world's plate has 22 corrupted regular holes (cone-plate-small-dirty.yaml: half plugged,
   // half with a 0.3 mm burr); the detector describes the clean plate, as a user's file would.
-  std::ifstream in(fs::path(kSourceDir) / "examples/cells/calibrate-small-plate.yaml");
-  std::string text((std::istreambuf_iterator<char>(in)), {});
-  const std::string scene = "  scene: cone-plate-small\n";
-  text.replace(text.find(scene), scene.size(), "  scene: cone-plate-small-dirty\n");
-  const fs::path cell = dir_ / "dirty.yaml";
-  std::ofstream(cell) << text;
-  const auto r = run_in(dir_, "calibrate '" + cell.string() + "' --out cal --json cal.json");
-  ASSERT_EQ(r.code, 0) << r.out << r.err;
-  const json j = json::parse(slurp(dir_ / "cal.json"));
+  const json j = calibrate(edited("calibrate-small-plate.yaml", "  scene: cone-plate-small\n",
+                                  "  scene: cone-plate-small-dirty\n"));
+  ASSERT_TRUE(j.is_object());
   EXPECT_TRUE(j["converged"].get<bool>());
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["x"].get<double>(), 0.04);
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["y"].get<double>(), 0.02);

@@ -9,18 +9,9 @@ namespace {
 TEST_F(Calibrate, SmallPlateFromTheDatasheetMeetsTheHoldOutTargets) {
   const fs::path cell =
       manifest("calibrate-small-plate.yaml", "  plate_pose: [603, -2, 1, 0, 0, 0.5]\n");
-  const auto r = run_in(dir_, "calibrate '" + cell.string() + "' --out cal --json cal.json");
-  ASSERT_EQ(r.code, 0) << r.out << r.err;
-  const json j = json::parse(slurp(dir_ / "cal.json"));
-  std::printf(
-      "DEV %.4f mm, sigma %.4f / %.4f / %.4f mm, hold-out RMS %.4f / %.4f / %.4f mm, "
-      "%zu points, processing %.2f s\n",
-      j["dev_mm"].get<double>(), j["residuals_mm"]["x"]["std"].get<double>(),
-      j["residuals_mm"]["y"]["std"].get<double>(), j["residuals_mm"]["z"]["std"].get<double>(),
-      j["truth"]["holdout_rms_mm"]["x"].get<double>(),
-      j["truth"]["holdout_rms_mm"]["y"].get<double>(),
-      j["truth"]["holdout_rms_mm"]["z"].get<double>(), j["reference_points"].get<std::size_t>(),
-      j["processing_s"].get<double>());
+  const json j = calibrate(cell);
+  ASSERT_TRUE(j.is_object());
+  print(j);
   EXPECT_TRUE(j["converged"].get<bool>());
   EXPECT_TRUE(j["warnings"].empty()) << j["warnings"].dump(1);
   EXPECT_LT(j["dev_mm"].get<double>(), 0.1);

@@ -15,8 +15,7 @@ namespace fs = std::filesystem;
 namespace {
 
 const std::vector<std::string> kTopKeys = {"cell",      "plugin_paths", "robot", "sensor",
-                                           "detectors", "optimisers",   "world",
-                                           "calibration"};
+                                           "detectors", "optimisers",   "world", "calibration"};
 const std::vector<std::string> kEntryKeys = {"id", "plugin", "params"};
 
 // A child of a map, or an undefined node when the key is missing. yaml-cpp's operator[] gives an

@@ -75,7 +75,7 @@ struct Manifest {
   std::optional<ComponentEntry> sensor;
   std::vector<ComponentEntry> detectors;
   std::vector<ComponentEntry> optimisers;
-  YAML::Node world;  // reserved for the virtual cell; only required to be a map here
+  YAML::Node world;        // reserved for the virtual cell; only required to be a map here
   YAML::Node calibration;  // `seamtrack calibrate` settings; only required to be a map here
 
   [[nodiscard]] std::vector<const ComponentEntry*> components() const;
