@@ -1,5 +1,7 @@
 #include "seamtrack/history/history.hpp"
 
+#include "seamtrack/calibration.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -66,15 +68,6 @@ std::string create_table_sql() {
       "  note TEXT NOT NULL";
   for (std::string_view name : kParamNames) sql += fmt::format(",\n  {} REAL NOT NULL", name);
   return sql + ")";
-}
-
-std::string utc_now() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return text;
 }
 
 struct StatementDeleter {

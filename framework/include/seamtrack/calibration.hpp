@@ -39,6 +39,10 @@ struct Calibration {
   CalibrationMetadata metadata;
 };
 
+// The current time in UTC as ISO 8601 to the second, e.g. 2026-12-14T09:30:00Z (the metadata's
+// created_utc).
+std::string utc_now();
+
 // Every parameter finite and inside its plausible range (docs/model.md); the error names the
 // field, its value and the range.
 Status validate_parameters(const model::Parameters& parameters);

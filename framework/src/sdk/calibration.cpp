@@ -56,15 +56,6 @@ Error invalid(std::string_view source, std::string message) {
   return make_error(ErrorCode::invalid_argument, std::move(message), std::string(source));
 }
 
-std::string utc_now() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return text;
-}
-
 json metadata_json(const CalibrationMetadata& m) {
   json out = {{"created_utc", m.created_utc.empty() ? utc_now() : m.created_utc},
               {"source", m.source},
@@ -120,6 +111,15 @@ Result<CalibrationMetadata> parse_metadata(const json& m, std::string_view sourc
 }
 
 }  // namespace
+
+std::string utc_now() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return text;
+}
 
 Status validate_parameters(const Parameters& parameters) {
   for (std::size_t i = 0; i < kParamCount; ++i) {
