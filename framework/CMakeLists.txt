@@ -21,6 +21,7 @@ add_library(seamtrack_framework SHARED
   src/sdk/time.cpp
   src/host/cell.cpp
   src/host/conformance.cpp
+  src/host/detector_pool.cpp
   src/host/elf_reader.cpp
   src/host/instance.cpp
   src/host/logging.cpp

@@ -3,6 +3,7 @@ add_subdirectory(fixtures/plugins)
 
 add_executable(integration_tests
   integration/cli_test.cpp
+  integration/detector_pool_test.cpp
   integration/instance_test.cpp
   integration/manifest_test.cpp
   integration/plugin_host_test.cpp

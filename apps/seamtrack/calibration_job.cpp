@@ -29,14 +29,22 @@ double seconds_since(Clock::time_point start) {
 
 }  // namespace
 
-Result<Observations> observe(host::DetectorInstance& detector, std::vector<PoseScan>& scans,
+Result<Observations> observe(host::DetectorPool& detectors, std::vector<PoseScan>& scans,
                              const model::Parameters& p, bool holdout) {
   Observations result;
+  std::vector<std::size_t> chosen;
+  std::vector<const Scan*> inputs;
   for (std::size_t s = 0; s < scans.size(); ++s) {
+    if (scans[s].plan.holdout != holdout) continue;
+    scans[s].scan.parameters = p;
+    chosen.push_back(s);
+    inputs.push_back(&scans[s].scan);
+  }
+  std::vector<Result<Detection>> detections = detectors.detect_all(inputs);
+  for (std::size_t n = 0; n < chosen.size(); ++n) {
+    const std::size_t s = chosen[n];
     PoseScan& pose_scan = scans[s];
-    if (pose_scan.plan.holdout != holdout) continue;
-    pose_scan.scan.parameters = p;
-    auto detection = detector.detect(pose_scan.scan);
+    auto& detection = detections[n];
     if (!detection) return detection.error();
     std::size_t found = 0;
     for (const Feature& f : detection->features) {
@@ -174,16 +182,13 @@ Result<CalibrationSettings> parse_calibration_settings(const YAML::Node& section
     }
   };
   const std::vector<std::string> known = {
-      "detector",   "optimiser",     "plate_pose",       "distance_mm", "tilt_deg",
-      "speed_mm_s", "holdout_poses", "dev_threshold_mm", "max_rounds",  "priors"};
+      "detector",      "optimiser",        "plate_pose", "distance_mm", "tilt_deg", "speed_mm_s",
+      "holdout_poses", "dev_threshold_mm", "max_rounds", "priors",      "threads"};
   for (const auto& item : section) {
     const auto key = item.first.as<std::string>();
     if (std::find(known.begin(), known.end(), key) == known.end())
-      problems.push_back(
-          fmt::format("calibration.{}: unknown key (known: detector, optimiser, "
-                      "plate_pose, distance_mm, tilt_deg, speed_mm_s, "
-                      "holdout_poses, dev_threshold_mm, max_rounds, priors)",
-                      key));
+      problems.push_back(fmt::format("calibration.{}: unknown key (known: {})", key,
+                                     fmt::join(known, ", ")));
   }
   try {
     if (section["detector"]) s.detector = section["detector"].as<std::string>();
@@ -200,15 +205,17 @@ Result<CalibrationSettings> parse_calibration_settings(const YAML::Node& section
   } catch (const YAML::Exception& e) {
     problems.push_back(fmt::format("calibration: {}", e.what()));
   }
-  double holdout = s.holdout_poses, rounds = s.max_rounds;
+  double holdout = s.holdout_poses, rounds = s.max_rounds, threads = s.threads;
   number("distance_mm", s.distance_mm, 0, 200);
   number("tilt_deg", s.tilt_deg, 0, 30);
   number("speed_mm_s", s.speed_mm_s, 1, 500);
   number("holdout_poses", holdout, 0, 8);
   number("dev_threshold_mm", s.dev_threshold_mm, 1e-4, 10);
   number("max_rounds", rounds, 1, 10);
+  number("threads", threads, 0, 64);
   s.holdout_poses = static_cast<int>(holdout);
   s.max_rounds = static_cast<int>(rounds);
+  s.threads = static_cast<int>(threads);
   if (!problems.empty()) {
     std::string text = problems.front();
     for (std::size_t i = 1; i < problems.size(); ++i) text += "; " + problems[i];
@@ -343,6 +350,12 @@ Result<CalibrationSetup> prepare_calibration(CellSession& session,
   const Pose hand_eye = model::hand_eye_pose(start);
   CalibrationSetup setup;
   setup.detector = detector;
+  for (const auto& entry : session.check.manifest.detectors) {
+    if (entry.id != detector->id()) continue;
+    auto pool = host::DetectorPool::create(*detector, entry, settings.threads);
+    if (!pool) return pool.error();
+    setup.detectors = std::make_shared<host::DetectorPool>(std::move(pool).value());
+  }
   setup.optimiser = optimiser;
   setup.plate = plate;
   setup.start = start;
@@ -412,7 +425,7 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
   double detection_s = 0, solve_s = 0, previous_dev = 0;
   for (int round = 1; round <= settings.max_rounds; ++round) {
     const auto detect_started = Clock::now();
-    auto next = observe(*detector, scans, current, false);
+    auto next = observe(*setup.detectors, scans, current, false);
     if (!next) return next.error();
     detection_s += seconds_since(detect_started);
     std::set<int> scans_seen;
@@ -538,7 +551,7 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
     json errors = json::object();
     for (std::size_t k = 0; k < model::kParamCount; ++k)
       errors[std::string(model::kParamNames[k])] = problem.solution[k] - truth[k];
-    auto holdout = observe(*detector, scans, problem.solution, true);
+    auto holdout = observe(*setup.detectors, scans, problem.solution, true);
     if (!holdout) return holdout.error();
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     for (const ReferenceObservation& o : holdout->rows) {

@@ -15,6 +15,7 @@
 #include "cell_session.hpp"
 #include "output.hpp"
 #include "seamtrack/detector.hpp"
+#include "seamtrack/host/detector_pool.hpp"
 #include "seamtrack/model.hpp"
 #include "seamtrack/pose.hpp"
 #include "seamtrack/problems/cone_calibration.hpp"
@@ -35,6 +36,7 @@ struct CalibrationSettings {
   double dev_threshold_mm = 0.1;
   int max_rounds = 4;  // detect + solve rounds
   bool priors = true;  // principal point, L and alpha about the datasheet within its tolerances
+  int threads = 0;     // detection threads (a detector instance each); 0: one per core
 };
 
 // Reads the section (absent: defaults); every problem is reported with its key path.
@@ -64,6 +66,7 @@ struct PoseScan {
 // the scans (the expensive part on a real cell: the robot moves).
 struct CalibrationSetup {
   host::DetectorInstance* detector = nullptr;
+  std::shared_ptr<host::DetectorPool> detectors;  // `detector` and a copy per further core
   host::OptimiserInstance* optimiser = nullptr;
   std::shared_ptr<const world::ConePlate> plate;
   model::Parameters start{};  // the datasheet with the approximate plate pose
@@ -89,7 +92,7 @@ struct Observations {
   std::vector<std::string> notes;  // per scan without observations: why
   int rejected_cones = 0;
 };
-Result<Observations> observe(host::DetectorInstance& detector, std::vector<PoseScan>& scans,
+Result<Observations> observe(host::DetectorPool& detectors, std::vector<PoseScan>& scans,
                              const model::Parameters& p, bool holdout);
 
 // Runs the whole calibration; `out_dir` gets calibration.json (when accepted), the report and

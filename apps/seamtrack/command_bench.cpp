@@ -113,7 +113,7 @@ Result<json> bench_calibration(const std::filesystem::path& manifest, const Outp
   auto setup = prepare_calibration(session, *settings, out);
   if (!setup) return setup.error();
   const auto detect_started = std::chrono::steady_clock::now();
-  auto observed = observe(*setup->detector, setup->scans, setup->start, false);
+  auto observed = observe(*setup->detectors, setup->scans, setup->start, false);
   if (!observed) return observed.error();
   const double detection_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - detect_started).count();

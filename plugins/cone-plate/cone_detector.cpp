@@ -39,6 +39,9 @@ struct PointGrid {
   [[nodiscard]] int at(int r, int c) const { return cell[std::size_t(r) * std::size_t(cols) + c]; }
 };
 
+// The image column of a point: u rounded to the nearest integer (-1 for points left of the image).
+int column_of(double u) { return u > -0.5 ? static_cast<int>(u + 0.5) : -1; }
+
 // Fills `g` (its buffers are reused from call to call: a scan is some 30 MB of points, and fresh
 // memory costs a page fault per 4 kB).
 void base_points(const Scan& scan, const model::Parameters& p, PointGrid& g) {
@@ -47,27 +50,32 @@ void base_points(const Scan& scan, const model::Parameters& p, PointGrid& g) {
   g.points.clear();
   g.cols = 0;
   g.rows = static_cast<int>(scan.profiles.size());
-  for (const Profile& profile : scan.profiles)
-    for (const ProfilePoint& point : profile.points)
-      g.cols = std::max(g.cols, static_cast<int>(std::lround(point.u)) + 1);
   std::size_t total = 0;
-  for (const Profile& profile : scan.profiles) total += profile.points.size();
+  for (const Profile& profile : scan.profiles) {
+    total += profile.points.size();
+    for (const ProfilePoint& point : profile.points)
+      g.cols = std::max(g.cols, column_of(point.u) + 1);
+  }
   g.points.reserve(total);
   g.cell.assign(std::size_t(g.rows) * std::size_t(g.cols), kNoPoint);
   g.span.assign(std::size_t(g.rows), {g.cols, -1});
   for (int r = 0; r < g.rows; ++r) {
     const Profile& profile = scan.profiles[std::size_t(r)];
     const Pose sensor_in_base = scan.poses[std::size_t(r)].pose * hand_eye;
+    const Eigen::Matrix3d rotation = sensor_in_base.linear();
+    const Eigen::Vector3d translation = sensor_in_base.translation();
+    int* cells = g.cell.data() + std::size_t(r) * std::size_t(g.cols);
+    auto& [first, last] = g.span[std::size_t(r)];
+    const bool has_3d = profile.has_3d();
     for (std::size_t k = 0; k < profile.points.size(); ++k) {
       const ProfilePoint& point = profile.points[k];
-      const int c = static_cast<int>(std::lround(point.u));
+      const int c = column_of(point.u);
       if (c < 0) continue;
       const Eigen::Vector3d local =
-          profile.has_3d() ? profile.sensor_points[k] : model.sensor_point(point.u, point.v);
+          has_3d ? profile.sensor_points[k] : model.sensor_point(point.u, point.v);
       if (!local.allFinite()) continue;
-      g.cell[std::size_t(r) * std::size_t(g.cols) + c] = static_cast<int>(g.points.size());
-      g.points.push_back(sensor_in_base * local);
-      auto& [first, last] = g.span[std::size_t(r)];
+      cells[c] = static_cast<int>(g.points.size());
+      g.points.push_back(rotation * local + translation);
       first = std::min(first, c);
       last = std::max(last, c);
     }
@@ -113,12 +121,13 @@ std::optional<Plane> fit_plane(const std::vector<Eigen::Vector3d>& points,
 // shrinking band about it, so that the holes, the floor beyond the plate and stray points drop
 // out.
 std::optional<Plane> top_surface(const PointGrid& all, const Eigen::Vector3d& toward_sensor) {
-  // A plane has three degrees of freedom: every 8th point fits it as well as all of them.
+  // A plane has three degrees of freedom: every 32nd point (some 30,000) fits it as well as all
+  // of them (its tilt to 1e-6 rad at the surface noise of 0.01 mm).
   struct Sample {
     std::vector<Eigen::Vector3d> points;
   } g;
-  g.points.reserve(all.points.size() / 8 + 1);
-  for (std::size_t i = 0; i < all.points.size(); i += 8) g.points.push_back(all.points[i]);
+  g.points.reserve(all.points.size() / 32 + 1);
+  for (std::size_t i = 0; i < all.points.size(); i += 32) g.points.push_back(all.points[i]);
   if (g.points.size() < 3) return std::nullopt;
   // The first guess by RANSAC on a few thousand points: planes through three of them that face
   // the sensor (within 40 deg), scored by the points within 0.3 mm. The floor beside the plate
@@ -200,29 +209,35 @@ struct Region {
 // the profile x column grid, after closing gaps of up to 6 cells, where a wall is hidden), each
 // flagged when it reaches the first or last profile or an end of the laser line.
 std::vector<Region> hole_regions(const PointGrid& g, const Plane& plane, double threshold) {
-  cv::Mat mask(g.rows, g.cols, CV_8U, cv::Scalar(0));
-  for (int r = 0; r < g.rows; ++r)
+  // Each cell's verdict once: 255 below the threshold (a hole point), else 0.
+  cv::Mat below(g.rows, g.cols, CV_8U);
+  for (int r = 0; r < g.rows; ++r) {
+    const int* cells = g.cell.data() + std::size_t(r) * std::size_t(g.cols);
+    unsigned char* out = below.ptr<unsigned char>(r);
     for (int c = 0; c < g.cols; ++c)
-      if (const int k = g.at(r, c);
-          k != kNoPoint && plane.height(g.points[std::size_t(k)]) < -threshold)
-        mask.at<unsigned char>(r, c) = 255;
-  cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+      out[c] = cells[c] != kNoPoint && plane.height(g.points[std::size_t(cells[c])]) < -threshold
+                   ? 255
+                   : 0;
+  }
+  cv::Mat mask;
+  cv::morphologyEx(below, mask, cv::MORPH_CLOSE,
+                   cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
   cv::Mat labels;
   const int count = cv::connectedComponents(mask, labels, 8, CV_32S);
   std::vector<Region> regions(std::size_t(std::max(count - 1, 0)));
   for (auto& region : regions) region.first_row = g.rows, region.last_row = -1;
   for (int r = 0; r < g.rows; ++r) {
     const auto [first, last] = g.span[std::size_t(r)];
+    const int* label_row = labels.ptr<int>(r);
+    const unsigned char* is_below = below.ptr<unsigned char>(r);
     for (int c = 0; c < g.cols; ++c) {
-      const int label = labels.at<int>(r, c);
+      const int label = label_row[c];
       if (label == 0) continue;
       Region& region = regions[std::size_t(label - 1)];
       region.first_row = std::min(region.first_row, r);
       region.last_row = std::max(region.last_row, r);
       if (r == 0 || r == g.rows - 1 || c <= first + 1 || c >= last - 1) region.touches_edge = true;
-      const int k = g.at(r, c);
-      if (k != kNoPoint && plane.height(g.points[std::size_t(k)]) < -threshold)
-        region.point_indices.push_back(k);
+      if (is_below[c]) region.point_indices.push_back(g.at(r, c));
     }
   }
   return regions;

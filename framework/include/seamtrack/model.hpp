@@ -206,7 +206,16 @@ class Triangulator {
  public:
   explicit Triangulator(const Parameters& p);
   // NaN where the viewing ray does not meet the laser plane in front of the camera.
-  [[nodiscard]] Eigen::Vector3d sensor_point(double u, double v) const;
+  // Inline: a detector calls it for each of a scan's million points.
+  [[nodiscard]] Eigen::Vector3d sensor_point(double u, double v) const {
+    const Eigen::Vector2d n = normalised(p_.data(), u, v);
+    const double denominator = cos_theta_ * n.y() - sin_theta_ * n.x() + tan_alpha_;
+    // A ray parallel to the laser plane, or meeting it behind the camera: no point.
+    if (!(denominator > 1e-9)) return Eigen::Vector3d::Constant(std::nan(""));
+    const double z = p_[l_mm] / denominator;
+    return camera_to_sensor_.linear() * Eigen::Vector3d(n.y() * z, -n.x() * z, z) +
+           camera_to_sensor_.translation();
+  }
   // Sensor frame to flange (hand-eye), to base (robot pose), to the user frame.
   [[nodiscard]] Eigen::Vector3d base_point(const Pose& flange_in_base,
                                            const Eigen::Vector3d& sensor) const {

@@ -17,15 +17,6 @@ Triangulator::Triangulator(const Parameters& p)
   base_to_user_ = user_frame_pose(p).inverse();
 }
 
-Eigen::Vector3d Triangulator::sensor_point(double u, double v) const {
-  const Eigen::Vector2d n = normalised(p_.data(), u, v);
-  const double denominator = cos_theta_ * n.y() - sin_theta_ * n.x() + tan_alpha_;
-  // A ray parallel to the laser plane, or meeting it behind the camera: no point.
-  if (!(denominator > 1e-9)) return Eigen::Vector3d::Constant(std::nan(""));
-  const double z = p_[l_mm] / denominator;
-  return camera_to_sensor_ * Eigen::Vector3d(n.y() * z, -n.x() * z, z);
-}
-
 std::optional<Eigen::Vector2d> undistorted_pixel(const Parameters& p,
                                                  const Eigen::Vector3d& camera) {
   if (camera.z() <= 1e-9) return std::nullopt;

@@ -1,0 +1,34 @@
+// Detection of many scans at once. A detector sees one call at a time (detector.hpp), so the pool
+// gives each worker thread its own instance of the same plugin, configured with the same
+// parameters as the cell's: the scans of a calibration are detected on every core without a
+// plugin ever having to be thread-safe.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "seamtrack/host/instance.hpp"
+#include "seamtrack/host/manifest.hpp"
+
+namespace seamtrack::host {
+
+class DetectorPool {
+ public:
+  // `first` is the cell's instance (active), made from `entry`; the pool adds workers - 1 more
+  // instances (workers < 1: one per core). `first` must outlive the pool.
+  static Result<DetectorPool> create(DetectorInstance& first, const ComponentEntry& entry,
+                                     int workers);
+
+  // detect(*scans[i]) for every i, spread over the workers; the results in the scans' order.
+  // The calling thread is one of the workers (with `first`).
+  std::vector<Result<Detection>> detect_all(const std::vector<const Scan*>& scans);
+
+  [[nodiscard]] int workers() const { return static_cast<int>(extra_.size()) + 1; }
+
+ private:
+  explicit DetectorPool(DetectorInstance& first) : first_(&first) {}
+  DetectorInstance* first_;
+  std::vector<std::unique_ptr<DetectorInstance>> extra_;
+};
+
+}  // namespace seamtrack::host
