@@ -1,5 +1,6 @@
 #include "least_squares.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -129,7 +130,13 @@ Units jacobi_units(const ConeCalibrationProblem& problem, const std::vector<Reje
                    const model::Parameters& at) {
   Units units;
   units.fill(1.0);
-  LeastSquares raw(problem, rejected, at, units, Weighting{.loss = Loss::none});
+  const auto in_use = static_cast<std::size_t>(std::count(rejected.begin(), rejected.end(),
+                                                           Rejection::none));
+  const std::size_t every = in_use >= 800 ? 8 : 1;  // small problems: every row
+  std::vector<Rejection> sample = rejected;
+  for (std::size_t i = 0, used = 0; i < sample.size(); ++i)
+    if (sample[i] == Rejection::none && used++ % every != 0) sample[i] = Rejection::outlier;
+  LeastSquares raw(problem, sample, at, units, Weighting{.loss = Loss::none});
   const Eigen::MatrixXd j = raw.jacobian(false);
   if (j.cols() != static_cast<Eigen::Index>(raw.free().size())) return units;
   for (std::size_t k = 0; k < raw.free().size(); ++k) {

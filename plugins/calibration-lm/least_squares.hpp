@@ -62,7 +62,9 @@ class LeastSquares {
 };
 
 // Units in which every free parameter's Jacobian column at `at` has unit norm (1 for fixed
-// parameters and for those without effect): the Jacobi scaling, computed once.
+// parameters and for those without effect): the Jacobi scaling, computed once, from every 8th
+// row in use (a scaling needs the columns' sizes, not their exact norms; all rows cost a fifth of
+// a solve).
 Units jacobi_units(const ConeCalibrationProblem& problem, const std::vector<Rejection>& rejected,
                    const model::Parameters& at);
 

@@ -263,9 +263,13 @@ TEST(Solve, WarnsThatPureTranslationsCannotSeparateHandEyeAndUserFrame) {
   const auto null = std::count_if(problem.singular_values.begin(), problem.singular_values.end(),
                                   [](double s) { return s < 1e-12; });
   EXPECT_EQ(null, 3);
+  // One hand-eye and one user-frame translation, of equal weight (so in either order).
   ASSERT_EQ(problem.weakest_direction.size(), 2u);
-  EXPECT_EQ(problem.weakest_direction[0].first.substr(0, 9), "hand_eye_");
-  EXPECT_EQ(problem.weakest_direction[1].first.substr(0, 5), "user_");
+  std::vector<std::string> frames;
+  for (const auto& [name, weight] : problem.weakest_direction)
+    frames.push_back(name.substr(0, name.find('_')));
+  std::sort(frames.begin(), frames.end());
+  EXPECT_EQ(frames, (std::vector<std::string>{"hand", "user"}));
   EXPECT_NEAR(std::abs(problem.weakest_direction[0].second),
               std::abs(problem.weakest_direction[1].second), 0.05);
 }
