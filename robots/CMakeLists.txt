@@ -1,1 +1,2 @@
 add_subdirectory(simulated-robot)
+add_subdirectory(yaskawa)

@@ -1,0 +1,18 @@
+# The HSES protocol codec: pure functions, shared by the robot link and the controller emulator.
+add_library(yaskawa-hses-codec STATIC
+  hses_codes.cpp
+  hses_datagram.cpp
+  hses_messages.cpp
+  hses_move.cpp
+  hses_plural.cpp
+  hses_position.cpp)
+target_include_directories(yaskawa-hses-codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(yaskawa-hses-codec PUBLIC seamtrack::sdk)
+set_target_properties(yaskawa-hses-codec PROPERTIES CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+
+if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
+  add_executable(hses_codec_tests hses_codec_test.cpp)
+  target_link_libraries(hses_codec_tests PRIVATE yaskawa-hses-codec GTest::gtest_main)
+  gtest_discover_tests(hses_codec_tests DISCOVERY_TIMEOUT 60)
+endif()
