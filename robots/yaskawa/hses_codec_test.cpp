@@ -70,8 +70,7 @@ bool mentions(const Error& e, std::string_view text) {
   return e.message.find(text) != std::string::npos;
 }
 
-// ---- golden datagrams
-// ----------------------------------------------------------------------------
+// ---- golden datagrams ----
 
 TEST(GoldenDatagram, StatusRequestIsByteExact) {
   const Datagram expected = hex(kYerc + R"(
@@ -410,8 +409,7 @@ TEST(GoldenDatagram, AlarmReplyOfNoAlarmIsAllZeros) {
   EXPECT_EQ(encode(*encoded).value(), with_alarm);
 }
 
-// ---- round trips
-// ---------------------------------------------------------------------------------
+// ---- round trips ----
 
 // to_request → encode → decode_request → check_request → parse_request → to_request gives the same
 // bytes; returns the parsed message.
@@ -626,8 +624,7 @@ TEST(RoundTrip, ReadReplies) {
   EXPECT_TRUE(parse_reply(PositionVariableRead{0}, *p_reply).ok());
 }
 
-// ---- units at the edge
-// ---------------------------------------------------------------------------
+// ---- units at the edge ----
 
 TEST(Units, MillimetresAndDegreesRoundToTheWireUnit) {
   EXPECT_EQ(micrometres(485.123, "x").value(), 485123);
@@ -664,8 +661,7 @@ TEST(Units, BlocksTooSmallForTheirAxesAreRefused) {
   EXPECT_FALSE(encode_position_block(p, 50).ok());  // not 20 + 4 × axes
 }
 
-// ---- codes
-// ---------------------------------------------------------------------------------------
+// ---- codes ----
 
 TEST(AddedStatus, EveryCodeOfTheTablesHasAMessage) {
   // hses.md §2.2, every code and both ends of every range.
@@ -724,8 +720,7 @@ TEST(AddedStatus, StatusesAndCategories) {
   EXPECT_EQ(error_code_for(0x08, 0), ErrorCode::invalid_argument);
 }
 
-// ---- malformed headers: the validation order
-// -------------------------------------------------------
+// ---- malformed headers: the validation order ----
 
 const std::string kValidStatusRequest =
     kYerc + "00 00 03 01 00 05 00 00 00 00" + kNines + "72 00 01 00 00 01 00 00";
@@ -821,8 +816,7 @@ TEST(Malformed, EncodeRefusesADataPartOver479Bytes) {
   EXPECT_EQ(encode(request).value().size(), 511u);
 }
 
-// ---- malformed requests: the command's rules
-// -------------------------------------------------------
+// ---- malformed requests: the command's rules ----
 
 struct RuleCase {
   std::string name;
@@ -987,8 +981,7 @@ TEST(Malformed, ParseRequestOfAnotherMessageIsRefused) {
                    .ok());
 }
 
-// ---- malformed replies
-// -----------------------------------------------------------------------------
+// ---- malformed replies ----
 
 Reply reply_with(std::vector<std::uint8_t> data) {
   Reply reply;
@@ -1048,8 +1041,7 @@ TEST(Malformed, RepliesToAnotherRequestAreNotMatched) {
   EXPECT_FALSE(check_reply_matches(request, reply.header).ok());
 }
 
-// ---- random and mutated input
-// ----------------------------------------------------------------------
+// ---- random and mutated input ----
 
 // Every request parser on `request`: how many accept it (a valid request is exactly one message).
 int parsers_accepting(const Request& r) {

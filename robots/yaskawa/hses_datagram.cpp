@@ -2,21 +2,22 @@
 
 #include <algorithm>
 #include <array>
+#include <utility>
 
 #include <fmt/format.h>
 
+#include "hses_rules.hpp"
 #include "little_endian.hpp"
 
 namespace seamtrack::yaskawa {
+
+using rules::refuse;
+
 namespace {
 
 constexpr std::array<std::uint8_t, 4> kIdentifier = {'Y', 'E', 'R', 'C'};
 constexpr std::uint8_t kReservedByte = 3;
 constexpr std::string_view kReservedText = "99999999";
-
-Refusal refuse(std::uint16_t added_status, std::string message) {
-  return Refusal{status::error, added_status, std::move(message)};
-}
 
 // "59 45 52 58 ("YERX")": the bytes, and those that are printable as text.
 std::string quote_bytes(std::span<const std::uint8_t> bytes) {
@@ -104,81 +105,35 @@ Status check_data_size(std::size_t size) {
 }  // namespace
 
 std::string to_string(Command command) {
+  static constexpr std::pair<Command, std::string_view> kNames[] = {
+      {Command::alarm, "alarm read"},
+      {Command::alarm_history, "alarm history read"},
+      {Command::status, "status read"},
+      {Command::position, "position read"},
+      {Command::b_variable, "B variable"},
+      {Command::i_variable, "I variable"},
+      {Command::d_variable, "D variable"},
+      {Command::r_variable, "R variable"},
+      {Command::p_variable, "P variable"},
+      {Command::alarm_reset, "alarm reset"},
+      {Command::hold_servo, "hold/servo"},
+      {Command::job_start, "job start"},
+      {Command::job_select, "job select"},
+      {Command::move_cartesian, "Cartesian move"},
+      {Command::move_pulse, "pulse move"},
+      {Command::plural_io, "plural I/O"},
+      {Command::plural_m_register, "plural M register"},
+      {Command::plural_b, "plural B variable"},
+      {Command::plural_i, "plural I variable"},
+      {Command::plural_d, "plural D variable"},
+      {Command::plural_r, "plural R variable"},
+      {Command::plural_s, "plural S variable"},
+      {Command::plural_p, "plural P variable"},
+  };
   const auto n = static_cast<std::uint16_t>(command);
-  std::string_view name;
-  switch (command) {
-    case Command::alarm:
-      name = "alarm read";
-      break;
-    case Command::alarm_history:
-      name = "alarm history read";
-      break;
-    case Command::status:
-      name = "status read";
-      break;
-    case Command::position:
-      name = "position read";
-      break;
-    case Command::b_variable:
-      name = "B variable";
-      break;
-    case Command::i_variable:
-      name = "I variable";
-      break;
-    case Command::d_variable:
-      name = "D variable";
-      break;
-    case Command::r_variable:
-      name = "R variable";
-      break;
-    case Command::p_variable:
-      name = "P variable";
-      break;
-    case Command::alarm_reset:
-      name = "alarm reset";
-      break;
-    case Command::hold_servo:
-      name = "hold/servo";
-      break;
-    case Command::job_start:
-      name = "job start";
-      break;
-    case Command::job_select:
-      name = "job select";
-      break;
-    case Command::move_cartesian:
-      name = "Cartesian move";
-      break;
-    case Command::move_pulse:
-      name = "pulse move";
-      break;
-    case Command::plural_io:
-      name = "plural I/O";
-      break;
-    case Command::plural_m_register:
-      name = "plural M register";
-      break;
-    case Command::plural_b:
-      name = "plural B variable";
-      break;
-    case Command::plural_i:
-      name = "plural I variable";
-      break;
-    case Command::plural_d:
-      name = "plural D variable";
-      break;
-    case Command::plural_r:
-      name = "plural R variable";
-      break;
-    case Command::plural_s:
-      name = "plural S variable";
-      break;
-    case Command::plural_p:
-      name = "plural P variable";
-      break;
-  }
-  if (name.empty()) return fmt::format("command 0x{:02X}", n);
-  return fmt::format("{} (0x{:02X})", name, n);
+  for (const auto& [c, name] : kNames)
+    if (c == command) return fmt::format("{} (0x{:02X})", name, n);
+  return fmt::format("command 0x{:02X}", n);
 }
 
 Error Refusal::to_error() const {

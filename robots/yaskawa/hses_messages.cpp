@@ -30,7 +30,6 @@ constexpr std::size_t kAlarmNameWidth = 32;
 constexpr std::size_t kJobNameWidth = 32;
 constexpr std::size_t kJobSelectSize = kJobNameWidth + 4;
 constexpr std::uint32_t kJobLineMax = 9999;
-constexpr std::uint16_t kCartesianInstanceBase = 100;
 constexpr std::uint16_t kMasterJobInstanceBase = 10;
 constexpr std::uint8_t kMaxTask = 5;
 
@@ -114,34 +113,32 @@ Result<Alarm> parse_alarm_reply(const Reply& reply, Command command) {
 
 // ---- 0x75 ----
 
-// The instance of a position read, or 0 when the message names no instance.
+// 0x75 instances: first + number, number 1 to count.
+struct PositionInstances {
+  ControlGroup group;
+  PositionKind kind;
+  std::uint16_t first;
+  std::uint8_t count;
+};
+constexpr PositionInstances kPositionInstances[] = {
+    {ControlGroup::robot, PositionKind::pulse, 0, 8},
+    {ControlGroup::base, PositionKind::pulse, 10, 8},
+    {ControlGroup::station, PositionKind::pulse, 20, 24},
+    {ControlGroup::robot, PositionKind::cartesian, 100, 8},
+};
+
+// The instance of a position read, or 0 when the message names none.
 std::uint16_t position_instance(const PositionRead& m) {
-  const int n = m.number;
-  switch (m.group) {
-    case ControlGroup::robot:
-      if (n < 1 || n > 8) return 0;
-      return static_cast<std::uint16_t>(
-          m.kind == PositionKind::cartesian ? kCartesianInstanceBase + n : n);
-    case ControlGroup::base:
-      if (n < 1 || n > 8 || m.kind != PositionKind::pulse) return 0;
-      return static_cast<std::uint16_t>(10 + n);
-    case ControlGroup::station:
-      if (n < 1 || n > 24 || m.kind != PositionKind::pulse) return 0;
-      return static_cast<std::uint16_t>(20 + n);
-  }
+  for (const auto& p : kPositionInstances)
+    if (p.group == m.group && p.kind == m.kind && m.number >= 1 && m.number <= p.count)
+      return static_cast<std::uint16_t>(p.first + m.number);
   return 0;
 }
 
 std::optional<PositionRead> position_read_for(std::uint16_t instance) {
-  const auto n = [&](int base) { return static_cast<std::uint8_t>(instance - base); };
-  if (instance >= 1 && instance <= 8)
-    return PositionRead{ControlGroup::robot, n(0), PositionKind::pulse};
-  if (instance >= 11 && instance <= 18)
-    return PositionRead{ControlGroup::base, n(10), PositionKind::pulse};
-  if (instance >= 21 && instance <= 44)
-    return PositionRead{ControlGroup::station, n(20), PositionKind::pulse};
-  if (instance >= 101 && instance <= 108)
-    return PositionRead{ControlGroup::robot, n(100), PositionKind::cartesian};
+  for (const auto& p : kPositionInstances)
+    if (instance > p.first && instance <= p.first + p.count)
+      return PositionRead{p.group, static_cast<std::uint8_t>(instance - p.first), p.kind};
   return std::nullopt;
 }
 
@@ -235,11 +232,13 @@ std::vector<std::uint8_t> write_value(const VariableValue& value) {
 
 Checked<VariableWrite> parse_variable_write(const Request& r) {
   const auto type = variable_type_of(r.header.command);
-  const std::size_t size = type ? value_size(*type) : 0;
+  // The exact size, or padded to 4 bytes (hses.md §3.3).
+  const std::size_t size = type ? value_size(*type) : 4;
   if (auto refusal = first_refusal(
           {expect_variable_command(r, type),
            expect_service(r, {Service::set_attribute_single, Service::set_attribute_all}),
-           expect_attribute(r, {1, 0}), expect_data_size(r, {size, 4})}))
+           expect_attribute(r, {1, 0}),
+           size == 4 ? expect_data_size(r, {4}) : expect_data_size(r, {size, 4})}))
     return *refusal;
   return VariableWrite{r.header.instance, read_value(*type, r.data)};
 }
@@ -329,10 +328,24 @@ Checked<JobSelect> parse_job_select(const Request& r) {
 
 }  // namespace
 
-// ---- rules
-// ---------------------------------------------------------------------------------------
+// ---- rules ----
 
 namespace rules {
+namespace {
+
+// "a or b or c"
+template <class T, class Format>
+std::string one_of(std::initializer_list<T> values, Format format) {
+  std::string out;
+  for (const T& v : values) out += (out.empty() ? "" : " or ") + format(v);
+  return out;
+}
+template <class T>
+std::string one_of(std::initializer_list<T> values) {
+  return one_of(values, [](const T& v) { return fmt::format("{}", v); });
+}
+
+}  // namespace
 
 std::optional<Refusal> expect_command(const Request& r, Command command) {
   if (r.header.division != Division::robot_control)
@@ -350,12 +363,11 @@ std::optional<Refusal> expect_command(const Request& r, Command command) {
 std::optional<Refusal> expect_service(const Request& r, std::initializer_list<Service> services) {
   if (std::find(services.begin(), services.end(), r.header.service) != services.end())
     return std::nullopt;
-  std::string allowed;
-  for (Service s : services)
-    allowed += fmt::format("{}0x{:02X}", allowed.empty() ? "" : " or ", static_cast<int>(s));
   return Refusal{status::command_not_defined, 0,
                  fmt::format("{}: service = 0x{:02X}: must be {}", to_string(r.header.command),
-                             static_cast<int>(r.header.service), allowed)};
+                             static_cast<int>(r.header.service), one_of(services, [](Service s) {
+                               return fmt::format("0x{:02X}", static_cast<int>(s));
+                             }))};
 }
 
 std::optional<Refusal> expect_instance(const Request& r, bool ok, std::string_view rule) {
@@ -369,23 +381,18 @@ std::optional<Refusal> expect_attribute(const Request& r,
                                         std::initializer_list<std::uint8_t> attributes) {
   if (std::find(attributes.begin(), attributes.end(), r.header.attribute) != attributes.end())
     return std::nullopt;
-  std::string allowed;
-  for (std::uint8_t a : attributes)
-    allowed += fmt::format("{}{}", allowed.empty() ? "" : " or ", a);
   return refuse(added_status::attribute_error,
                 fmt::format("{}: attribute = {}: must be {}", to_string(r.header.command),
-                            r.header.attribute, allowed));
+                            r.header.attribute, one_of(attributes)));
 }
 
 std::optional<Refusal> expect_data_size(const Request& r,
                                         std::initializer_list<std::size_t> sizes) {
   if (std::find(sizes.begin(), sizes.end(), r.data.size()) != sizes.end()) return std::nullopt;
-  std::string allowed;
-  for (std::size_t s : sizes) allowed += fmt::format("{}{}", allowed.empty() ? "" : " or ", s);
   return refuse(added_status::data_size_error,
                 fmt::format("{} (service 0x{:02X}): data part = {} bytes: must be {}",
                             to_string(r.header.command), static_cast<int>(r.header.service),
-                            r.data.size(), allowed));
+                            r.data.size(), one_of(sizes)));
 }
 
 std::optional<Refusal> expect_value(const Request& r, bool ok, std::string_view field,
@@ -434,8 +441,7 @@ Status expect_empty_reply(const Reply& reply, Command command) {
 
 }  // namespace rules
 
-// ---- check_request
-// -------------------------------------------------------------------------------
+// ---- check_request ----
 
 std::optional<Refusal> check_request(const Request& r) {
   if (r.header.division != Division::robot_control) return expect_command(r, r.header.command);
@@ -494,8 +500,7 @@ std::optional<Refusal> check_request(const Request& r) {
                  fmt::format("{}: not a command this codec knows", to_string(r.header.command))};
 }
 
-// ---- requests
-// ------------------------------------------------------------------------------------
+// ---- requests ----
 
 Result<Request> to_request(const StatusRead&) {
   return rules::checked_request(Command::status, 1, 0, Service::get_attribute_all);
@@ -507,7 +512,7 @@ Result<Request> to_request(const AlarmRead& m) {
 
 Result<Request> to_request(const AlarmHistoryRead& m) {
   const int instance = static_cast<int>(m.kind) + m.index;
-  // An index over 100 is refused by the rules unless it would spill into the next kind.
+  // Checked here: an index over 100 could name another kind's instance.
   if (m.index < 1 || m.index > 100)
     return make_error(ErrorCode::invalid_argument,
                       fmt::format("alarm history index = {}: must be 1-100", m.index), "hses");
@@ -630,8 +635,7 @@ Result<JobSelect> parse_request(const Request& r) {
   return to_result(parse_job_select(r));
 }
 
-// ---- replies
-// -------------------------------------------------------------------------------------
+// ---- replies ----
 
 Result<Reply> to_reply(const RequestHeader& request, const RobotStatus& s) {
   const std::uint32_t data1 = bit(s.step, 0) | bit(s.one_cycle, 1) | bit(s.continuous, 2) |

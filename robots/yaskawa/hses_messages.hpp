@@ -22,8 +22,7 @@
 
 namespace seamtrack::yaskawa {
 
-// ---- 0x72 status
-// ---------------------------------------------------------------------------------
+// ---- 0x72 status ----
 
 // Data1 and Data2 (instance 1, attribute 0, Get_Attribute_All).
 struct StatusRead {};
@@ -52,8 +51,7 @@ struct RobotStatus {
   bool operator==(const RobotStatus&) const = default;
 };
 
-// ---- 0x70 active alarm, 0x71 alarm history
-// --------------------------------------------------------
+// ---- 0x70 active alarm, 0x71 alarm history ----
 
 // An active alarm: index 1-4, latest first (attribute 0: every field).
 struct AlarmRead {
@@ -87,7 +85,7 @@ struct Alarm {
   bool operator==(const Alarm&) const = default;
 };
 
-// ---- 0x75 robot position ------------------------------------------------------------------------
+// ---- 0x75 robot position ----
 
 enum class ControlGroup : std::uint8_t { robot, base, station };
 enum class PositionKind : std::uint8_t { pulse, cartesian };
@@ -100,7 +98,7 @@ struct PositionRead {
   PositionKind kind = PositionKind::cartesian;  // Cartesian only for robots
 };
 
-// ---- 0x7A-0x7D B, I, D, R variables -------------------------------------------------------------
+// ---- 0x7A-0x7D B, I, D, R variables ----
 
 enum class VariableType : std::uint8_t { b, i, d, r };  // commands 0x7A + type
 // The alternative's index is the VariableType: B u8, I i16, D i32, R float32.
@@ -118,7 +116,7 @@ struct VariableWrite {
   VariableValue value = std::uint8_t{0};  // its type selects the command
 };
 
-// ---- 0x7F P (position) variables ----------------------------------------------------------------
+// ---- 0x7F P (position) variables ----
 
 struct PositionVariableRead {
   std::uint16_t index = 0;  // 0-127 standard
@@ -129,8 +127,7 @@ struct PositionVariableWrite {
   Position position;  // always a 52-byte block
 };
 
-// ---- 0x82 alarm reset, 0x83 hold / servo / HLOCK, 0x86 job start, 0x87 job select
-// -----------------
+// ---- 0x82 alarm reset, 0x83 hold / servo / HLOCK, 0x86 job start, 0x87 job select ----
 
 enum class AlarmResetAction : std::uint16_t { reset_alarm = 1, cancel_error = 2 };
 struct AlarmReset {
@@ -153,8 +150,7 @@ struct JobSelect {
   std::uint32_t line = 0;                      // 0-9999
 };
 
-// ---- frames ⟷ messages
-// ---------------------------------------------------------------------------
+// ---- frames ⟷ messages ----
 
 // Fails for a message that breaks the protocol's rules (the message says which field and rule).
 // The request ID is left 0: the client sets it.

@@ -30,10 +30,22 @@ double speed_scale(SpeedClass c) {
   return c == SpeedClass::joint ? 100.0 : 10.0;
 }
 
+std::string_view wire_speed_unit(SpeedClass c) {
+  switch (c) {
+    case SpeedClass::joint:
+      return "0.01 %";
+    case SpeedClass::linear:
+      return "0.1 mm/s";
+    case SpeedClass::angular:
+      return "0.1 deg/s";
+  }
+  return "?";
+}
+
 Result<MoveHead> head_of(std::uint32_t robot_group, std::uint32_t station_group,
                          const MoveSpeed& speed) {
   auto raw = rules::scaled_i32(speed.value, speed_scale(speed.speed_class), "speed",
-                               "the speed class's unit");
+                               wire_speed_unit(speed.speed_class));
   if (!raw) return std::move(raw).error();
   return MoveHead{robot_group, station_group, static_cast<std::uint32_t>(speed.speed_class), *raw};
 }
@@ -76,7 +88,8 @@ std::optional<Refusal> check_head(const Request& r, const MoveHead& h) {
   const bool joint = h.speed_class == static_cast<std::uint32_t>(SpeedClass::joint);
   if (h.speed <= 0 || (joint && h.speed > kMaxJointSpeed))
     return refuse(added_status::speed_error,
-                  fmt::format("{}: speed = {} (wire units): must be > 0{}", what, h.speed,
+                  fmt::format("{}: speed = {} × {}: must be > 0{}", what, h.speed,
+                              wire_speed_unit(static_cast<SpeedClass>(h.speed_class)),
                               joint ? " and at most 10000 (100 %)" : ""));
   return std::nullopt;
 }
@@ -149,8 +162,7 @@ Checked<CartesianMove> parse_cartesian_move(const Request& r) {
   m.station_group = head.station_group;
   m.speed = speed_of(head);
   m.frame = static_cast<MoveFrame>(frame);
-  m.target = {millimetres(pose[0]), millimetres(pose[1]), millimetres(pose[2]),
-              degrees(pose[3]),     degrees(pose[4]),     degrees(pose[5])};
+  m.target = rules::pose_from_wire(pose);
   return m;
 }
 
@@ -183,22 +195,14 @@ Checked<PulseMove> parse_pulse_move(const Request& r) {
 Result<Request> to_request(const CartesianMove& m) {
   auto head = head_of(m.robot_group, m.station_group, m.speed);
   if (!head) return std::move(head).error();
-  const YaskawaPose& t = m.target;
-  const std::array<Result<std::int32_t>, 6> pose = {micrometres(t.x_mm, "x_mm"),
-                                                    micrometres(t.y_mm, "y_mm"),
-                                                    micrometres(t.z_mm, "z_mm"),
-                                                    ten_thousandths_deg(t.rx_deg, "rx_deg"),
-                                                    ten_thousandths_deg(t.ry_deg, "ry_deg"),
-                                                    ten_thousandths_deg(t.rz_deg, "rz_deg")};
+  auto pose = rules::pose_to_wire(m.target);
+  if (!pose) return std::move(pose).error();
   std::vector<std::uint8_t> data;
   data.reserve(kCartesianMoveSize);
   ByteWriter out(data);
   write_head(out, *head);
   out.u32(static_cast<std::uint32_t>(m.frame));
-  for (const auto& word : pose) {
-    if (!word) return word.error();
-    out.i32(*word);
-  }
+  write_axes(out, *pose);
   out.u32(0);  // words 12-13, reserved
   out.u32(0);
   out.u32(m.form);

@@ -2,6 +2,7 @@
 // shared by the message, move and plural sources.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <initializer_list>
 #include <optional>
@@ -56,6 +57,10 @@ std::optional<Refusal> check_position_block(const Request& r, std::span<const st
 // finite or does not fit in `unit`.
 Result<std::int32_t> scaled_i32(double value, double scale, std::string_view field,
                                 std::string_view unit);
+
+// X, Y, Z in µm and Rx, Ry, Rz in 0.0001°, as in the position block and the move command.
+Result<std::array<std::int32_t, 6>> pose_to_wire(const YaskawaPose& pose);
+YaskawaPose pose_from_wire(std::span<const std::int32_t, 6> words);
 
 // A string for a fixed-width field: at most `width` bytes and no NUL.
 Status check_fixed_string(std::string_view text, std::size_t width, std::string_view field);
