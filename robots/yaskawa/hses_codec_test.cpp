@@ -1097,6 +1097,42 @@ TEST(Malformed, RandomBuffersAreRefusedWithoutCrashing) {
   EXPECT_EQ(decoded, 0);  // random bytes never spell "YERC" with matching sizes
 }
 
+// A valid header (request or reply) with a random command part and data part: the typed parsers see
+// garbage of every size.
+TEST(Malformed, RandomCommandsAndDataBehindAValidHeaderNeverCrash) {
+  const std::vector<std::uint16_t> commands = {
+      0x70, 0x71, 0x72,  0x75,  0x7A,  0x7B,  0x7C,  0x7D,  0x7F,  0x82,  0x83, 0x86,  0x87,
+      0x8A, 0x8B, 0x300, 0x301, 0x302, 0x303, 0x304, 0x305, 0x306, 0x307, 0x73, 0xFFFF};
+  const std::vector<std::uint8_t> services = {0x01, 0x02, 0x0E, 0x10, 0x33, 0x34, 0x81, 0x00};
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> byte(0, 255);
+  std::uniform_int_distribution<std::size_t> data_size(0, kMaxDataSize);
+  for (int n = 0; n < 4000; ++n) {
+    const bool reply = n % 4 == 3;
+    Datagram d = hex(kYerc + "00 00 03 01 00 00 00 00 00 00" + kNines);
+    d.resize(kHeaderSize + data_size(rng) / (n % 2 ? 1 : 8));  // many short data parts
+    for (std::size_t i = 24; i < d.size(); ++i) d[i] = static_cast<std::uint8_t>(byte(rng));
+    d[6] = static_cast<std::uint8_t>(d.size() - kHeaderSize);
+    d[7] = static_cast<std::uint8_t>((d.size() - kHeaderSize) >> 8);
+    if (reply) {
+      d[10] = 1;                                         // ACK
+      d[15] = 0x80;                                      // block 0x80000000
+      d[26] = static_cast<std::uint8_t>(byte(rng) % 3);  // added-status size
+    } else {
+      const std::uint16_t c = commands[static_cast<std::size_t>(byte(rng)) % commands.size()];
+      d[24] = static_cast<std::uint8_t>(c);
+      d[25] = static_cast<std::uint8_t>(c >> 8);
+      d[29] = services[static_cast<std::size_t>(byte(rng)) % services.size()];
+      if (n % 3 == 0) {  // small instance and attribute: more requests get past the instance rule
+        d[27] = 0;
+        d[28] = static_cast<std::uint8_t>(byte(rng) % 3);
+      }
+    }
+    ASSERT_TRUE(reply ? decode_reply(d).ok() : decode_request(d).ok());
+    exercise(d);
+  }
+}
+
 // Valid datagrams with a random byte changed, truncated or extended: the decoders must refuse or
 // accept them consistently and never read outside the input (run under ASan to see it).
 TEST(Malformed, MutatedValidDatagramsNeverCrash) {

@@ -114,10 +114,12 @@ struct ReplyHeader {
 struct Request {
   RequestHeader header;
   std::vector<std::uint8_t> data;
+  bool operator==(const Request&) const = default;
 };
 struct Reply {
   ReplyHeader header;
   std::vector<std::uint8_t> data;
+  bool operator==(const Reply&) const = default;
 };
 
 // Why a controller refuses a request, in the protocol's terms (the status and added status of its

@@ -144,10 +144,10 @@ struct SwitchCommand {
 struct JobStart {};
 
 struct JobSelect {
-  std::optional<std::uint8_t> master_of_task;  // none: the executing job (instance 1); 0-5: task's
-                                               // master job (instances 10-15)
-  std::string name;                            // 1-32 bytes, without ".JBI"
-  std::uint32_t line = 0;                      // 0-9999
+  // None: the executing job (instance 1); 0-5: that task's master job (instances 10-15).
+  std::optional<std::uint8_t> master_of_task;
+  std::string name;        // 1-32 bytes, without ".JBI"
+  std::uint32_t line = 0;  // 0-9999
 };
 
 // ---- frames ⟷ messages ----
