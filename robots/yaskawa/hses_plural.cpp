@@ -219,10 +219,6 @@ Checked<PluralWrite> parse_plural_write(const Request& r) {
 }  // namespace rules
 
 Result<Request> to_request(const PluralRead& m) {
-  if (std::string problem = count_problem(m.kind, m.count); !problem.empty())
-    return make_error(ErrorCode::invalid_argument,
-                      fmt::format("{}: {}", to_string(static_cast<Command>(m.kind)), problem),
-                      "hses");
   std::vector<std::uint8_t> data;
   ByteWriter(data).u32(m.count);
   return rules::checked_request(static_cast<Command>(m.kind), m.first, 0, Service::read_plural,
@@ -235,8 +231,6 @@ Result<Request> to_request(const PluralWrite& m) {
     return make_error(ErrorCode::invalid_argument,
                       fmt::format("{}: the values are of another kind's element type", what),
                       "hses");
-  if (std::string problem = count_problem(m.kind, value_count(m.values)); !problem.empty())
-    return make_error(ErrorCode::invalid_argument, fmt::format("{}: {}", what, problem), "hses");
   auto data = write_values(m.values);
   if (!data) return std::move(data).error();
   return rules::checked_request(static_cast<Command>(m.kind), m.first, 0, Service::write_plural,
