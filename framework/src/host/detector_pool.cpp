@@ -31,13 +31,13 @@ std::vector<Result<Detection>> DetectorPool::detect_all(const std::vector<const 
   std::vector<std::optional<Result<Detection>>> slots(scans.size());
   std::atomic<std::size_t> next{0};
   auto work = [&](DetectorInstance& detector) {
-    for (std::size_t i = next++; i < scans.size(); i = next++) slots[i] = detector.detect(*scans[i]);
+    for (std::size_t i = next++; i < scans.size(); i = next++)
+      slots[i] = detector.detect(*scans[i]);
   };
   {
     std::vector<std::jthread> threads;
     const std::size_t helpers = std::min(extra_.size(), scans.empty() ? 0 : scans.size() - 1);
-    for (std::size_t w = 0; w < helpers; ++w)
-      threads.emplace_back([&, w] { work(*extra_[w]); });
+    for (std::size_t w = 0; w < helpers; ++w) threads.emplace_back([&, w] { work(*extra_[w]); });
     work(*first_);
   }  // joined
   std::vector<Result<Detection>> results;
