@@ -54,7 +54,8 @@ gtest_discover_tests(calibrate_slow_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS
 
 # The conformance kit on every plugin the project builds, and on the good fixtures.
 set(plain_plugins ${plugins})
-list(REMOVE_ITEM plain_plugins cone-plate)  # needs its required `plate`
+list(REMOVE_ITEM plain_plugins cone-plate)    # needs its required `plate`
+list(REMOVE_ITEM plain_plugins yaskawa-hses)  # needs a controller: robots/yaskawa runs it on yrc-sim
 foreach(plugin ${plain_plugins} fixture-robot fixture-sensor fixture-optimiser)
   add_test(NAME conformance.${plugin}
            COMMAND seamtrack plugins --check $<TARGET_FILE:${plugin}>)

@@ -18,6 +18,10 @@ target_link_libraries(yaskawa-hses-client PUBLIC yaskawa-hses-codec)
 set_target_properties(yaskawa-hses-client PROPERTIES CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON POSITION_INDEPENDENT_CODE ON)
 
+# The robot link.
+seamtrack_add_plugin(yaskawa-hses SOURCES yaskawa_hses.cpp)
+target_link_libraries(yaskawa-hses PRIVATE yaskawa-hses-client seamtrack-virtual)
+
 if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
   add_executable(hses_codec_tests hses_codec_test.cpp)
   target_link_libraries(hses_codec_tests PRIVATE yaskawa-hses-codec GTest::gtest_main)
@@ -25,4 +29,31 @@ if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
   add_executable(hses_client_tests hses_client_test.cpp)
   target_link_libraries(hses_client_tests PRIVATE yaskawa-hses-client GTest::gtest_main)
   gtest_discover_tests(hses_client_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+# The decoders' libFuzzer target. libFuzzer comes with clang, so it is built with clang apart
+# from the main toolchain (against the same SDK library); `ctest -R hses.fuzz` runs it for a
+# bounded time. Without clang the test is not defined and the README says so.
+find_program(SEAMTRACK_CLANGXX NAMES clang++ clang++-14)
+if(SEAMTRACK_CLANGXX AND SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
+  set(fuzz_sources fuzz/hses_fuzz.cpp hses_codes.cpp hses_datagram.cpp hses_messages.cpp
+      hses_move.cpp hses_plural.cpp hses_position.cpp)
+  list(TRANSFORM fuzz_sources PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+  set(fuzz_binary ${CMAKE_BINARY_DIR}/bin/hses_fuzz)
+  set(eigen_dirs "$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>")
+  add_custom_command(OUTPUT ${fuzz_binary}
+    COMMAND ${SEAMTRACK_CLANGXX} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined
+            -fno-sanitize-recover=undefined -DEIGEN_MALLOC_ALREADY_ALIGNED=1
+            -I${CMAKE_CURRENT_SOURCE_DIR} -I${PROJECT_SOURCE_DIR}/framework/include
+            -I${PROJECT_BINARY_DIR}/generated/include "-isystem$<JOIN:${eigen_dirs},;-isystem>"
+            ${fuzz_sources} $<TARGET_FILE:seamtrack_framework> -lfmt
+            -Wl,-rpath,$<TARGET_FILE_DIR:seamtrack_framework> -o ${fuzz_binary}
+    DEPENDS ${fuzz_sources} seamtrack_framework
+    COMMAND_EXPAND_LISTS
+    COMMENT "Building the HSES fuzzer with clang")
+  add_custom_target(hses_fuzz ALL DEPENDS ${fuzz_binary})
+  add_test(NAME hses.fuzz
+           COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
+                   ${fuzz_binary} -max_total_time=60 -seed=1 -rss_limit_mb=2048 -print_final_stats=1)
+  set_tests_properties(hses.fuzz PROPERTIES TIMEOUT 180)
 endif()

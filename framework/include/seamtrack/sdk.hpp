@@ -3,8 +3,11 @@
 
 #include "seamtrack/abi.h"
 #include "seamtrack/calibration.hpp"
+#include "seamtrack/capabilities/jobs.hpp"
 #include "seamtrack/capabilities/motion.hpp"
+#include "seamtrack/capabilities/pose_stream.hpp"
 #include "seamtrack/capabilities/sensor_model.hpp"
+#include "seamtrack/capabilities/variables.hpp"
 #include "seamtrack/clock.hpp"
 #include "seamtrack/component.hpp"
 #include "seamtrack/detector.hpp"
