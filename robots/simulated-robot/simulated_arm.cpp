@@ -25,6 +25,37 @@ Pose random_displacement(std::mt19937_64& rng, double sigma_mm, double sigma_deg
   return d;
 }
 
+// A move's speed profile in fractions of the move (see SimulatedArm::move_duration_s).
+struct Profile {
+  double duration_s = 0;
+  double rate = 0;               // cruise, 1/s
+  double ramp_s = 0;             // each ramp; 0 for constant speed
+  double ramp_acceleration = 0;  // 1/s²
+};
+
+Profile profile_of(const SimulatedArmOptions& o, double distance_mm, double rotation_rad,
+                   double speed_mm_s) {
+  const double cruise_s =
+      std::max(distance_mm / speed_mm_s, rotation_rad / (o.max_rotation_speed_deg_s * kRad));
+  Profile p;
+  if (!(cruise_s > 0)) return p;
+  p.rate = 1 / cruise_s;
+  p.duration_s = cruise_s;
+  if (o.acceleration_mm_s2 <= 0) return p;
+  // Each ramp takes as long as reaching the commanded speed at the acceleration; the ramps
+  // together cover rate × ramp of the move, which must not exceed all of it.
+  const double ramp_s = speed_mm_s / o.acceleration_mm_s2;
+  p.ramp_acceleration = p.rate / ramp_s;
+  if (ramp_s <= cruise_s) {
+    p.ramp_s = ramp_s;
+    p.duration_s = cruise_s + ramp_s;
+  } else {  // a triangle: half of the move accelerating, half decelerating
+    p.duration_s = 2 * std::sqrt(cruise_s * ramp_s);
+    p.ramp_s = p.duration_s / 2;
+  }
+  return p;
+}
+
 }  // namespace
 
 Status SimulatedArmOptions::validate() const {
@@ -33,6 +64,7 @@ Status SimulatedArmOptions::validate() const {
     check.require(std::isfinite(home[i]), fmt::format("home[{}]", i), home[i], "must be finite");
   check.positive("max_speed_mm_s", max_speed_mm_s);
   check.positive("max_rotation_speed_deg_s", max_rotation_speed_deg_s);
+  check.non_negative("acceleration_mm_s2", acceleration_mm_s2);
   check.non_negative("repeatability_mm", repeatability_mm);
   check.non_negative("repeatability_deg", repeatability_deg);
   check.non_negative("pose_error_mm", pose_error_mm);
@@ -63,12 +95,20 @@ Status SimulatedArm::move_linear(const Pose& target, double speed_mm_s, Timestam
   target_ = target;
   if (options_.pose_error_mm > 0 || options_.pose_error_deg > 0)
     target_error_ = random_displacement(move_rng_, options_.pose_error_mm, options_.pose_error_deg);
-  const double seconds =
-      std::max(translation_distance_mm(start_, target_) / speed_mm_s,
-               rotation_distance_rad(start_, target_) / (options_.max_rotation_speed_deg_s * kRad));
+  const Profile p = profile_of(options_, translation_distance_mm(start_, target_),
+                               rotation_distance_rad(start_, target_), speed_mm_s);
+  duration_s_ = p.duration_s;
+  rate_ = p.rate;
+  ramp_s_ = p.ramp_s;
+  ramp_acceleration_ = p.ramp_acceleration;
   t0_ = now;
-  t1_ = now + Duration(static_cast<std::int64_t>(std::llround(seconds * 1e9)));
+  t1_ = now + Duration(static_cast<std::int64_t>(std::llround(p.duration_s * 1e9)));
   return {};
+}
+
+double SimulatedArm::move_duration_s(const SimulatedArmOptions& options, double distance_mm,
+                                     double rotation_deg, double speed_mm_s) {
+  return profile_of(options, distance_mm, rotation_deg * kRad, speed_mm_s).duration_s;
 }
 
 void SimulatedArm::stop(Timestamp now) {
@@ -80,7 +120,12 @@ void SimulatedArm::stop(Timestamp now) {
 double SimulatedArm::progress(Timestamp t) const {
   if (t >= t1_) return 1;
   if (t <= t0_) return 0;
-  return double((t - t0_).count()) / double((t1_ - t0_).count());
+  if (ramp_s_ <= 0) return double((t - t0_).count()) / double((t1_ - t0_).count());
+  const double s = double((t - t0_).count()) * 1e-9;
+  const double to_end = duration_s_ - s;
+  if (s < ramp_s_) return 0.5 * ramp_acceleration_ * s * s;
+  if (to_end < ramp_s_) return std::max(0.0, 1 - 0.5 * ramp_acceleration_ * to_end * to_end);
+  return 0.5 * ramp_acceleration_ * ramp_s_ * ramp_s_ + rate_ * (s - ramp_s_);
 }
 
 Pose SimulatedArm::nominal_at(Timestamp t) const {

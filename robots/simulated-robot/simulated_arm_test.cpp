@@ -92,6 +92,76 @@ TEST(SimulatedArm, StopFreezesWhereItIs) {
   EXPECT_NEAR(arm.nominal_at(kT0 + 5s).translation().x(), 125.0, 1e-9);
 }
 
+TEST(SimulatedArm, TrapezoidalProfileAcceleratesCruisesAndDecelerates) {
+  SimulatedArmOptions o = noiseless();
+  o.acceleration_mm_s2 = 500;
+  SimulatedArm arm(o, kT0);
+  const Pose home = arm.nominal_at(kT0);
+  // 100 mm at 50 mm/s: ramps of 50 / 500 = 0.1 s (2.5 mm each), cruise 95 mm in 1.9 s, 2.1 s.
+  ASSERT_TRUE(arm.move_linear(shifted(home, 100, 0, 0), 50, kT0).ok());
+  const auto x_at = [&](Duration d) { return arm.nominal_at(kT0 + d).translation().x() - 100; };
+  EXPECT_NEAR(x_at(50ms), 0.5 * 500 * 0.05 * 0.05, 1e-9);          // accelerating: a t² / 2
+  EXPECT_NEAR(x_at(100ms), 2.5, 1e-9);                             // at speed
+  EXPECT_NEAR(x_at(1100ms), 2.5 + 50 * 1.0, 1e-9);                 // cruising at 50 mm/s
+  EXPECT_NEAR(x_at(2050ms), 100 - 0.5 * 500 * 0.05 * 0.05, 1e-9);  // decelerating
+  EXPECT_TRUE(arm.is_moving(kT0 + 2099ms));
+  EXPECT_FALSE(arm.is_moving(kT0 + 2100ms));
+  EXPECT_NEAR(x_at(2100ms), 100, 1e-12);
+  EXPECT_NEAR(x_at(3s), 100, 1e-12);
+  // The speed is continuous: the same mm per ms just before and just after the end of the ramp.
+  EXPECT_NEAR(x_at(100ms) - x_at(99ms), x_at(101ms) - x_at(100ms), 1e-3);
+}
+
+TEST(SimulatedArm, ShortMovesAreTriangular) {
+  SimulatedArmOptions o = noiseless();
+  o.acceleration_mm_s2 = 1000;
+  SimulatedArm arm(o, kT0);
+  const Pose home = arm.nominal_at(kT0);
+  // 10 mm at 200 mm/s would need 40 mm of ramps: a triangle of 2·sqrt(10 / 1000) = 0.2 s,
+  // peaking at 100 mm/s halfway.
+  ASSERT_TRUE(arm.move_linear(shifted(home, 0, 10, 0), 200, kT0).ok());
+  const auto y_at = [&](Duration d) { return arm.nominal_at(kT0 + d).translation().y(); };
+  EXPECT_NEAR(y_at(50ms), 0.5 * 1000 * 0.05 * 0.05, 1e-9);
+  EXPECT_NEAR(y_at(100ms), 5, 1e-9);
+  EXPECT_NEAR(y_at(150ms), 10 - 0.5 * 1000 * 0.05 * 0.05, 1e-9);
+  EXPECT_TRUE(arm.is_moving(kT0 + 199ms));
+  EXPECT_FALSE(arm.is_moving(kT0 + 200ms));
+}
+
+TEST(SimulatedArm, MoveDurationFormula) {
+  SimulatedArmOptions o = noiseless();                                  // 90 deg/s
+  EXPECT_DOUBLE_EQ(SimulatedArm::move_duration_s(o, 100, 0, 50), 2.0);  // constant speed
+  EXPECT_DOUBLE_EQ(SimulatedArm::move_duration_s(o, 10, 45, 50), 0.5);  // rotation-limited
+  EXPECT_DOUBLE_EQ(SimulatedArm::move_duration_s(o, 0, 0, 50), 0.0);
+  o.acceleration_mm_s2 = 500;
+  EXPECT_DOUBLE_EQ(SimulatedArm::move_duration_s(o, 100, 0, 50), 2.0 + 0.1);  // L/v + v/a
+  EXPECT_NEAR(SimulatedArm::move_duration_s(o, 1, 0, 50), 2 * std::sqrt(1.0 / 500), 1e-12);
+  // Rotation-limited: 0.5 s at 90 deg/s, plus a ramp of 50 / 500 s.
+  EXPECT_DOUBLE_EQ(SimulatedArm::move_duration_s(o, 10, 45, 50), 0.5 + 0.1);
+}
+
+TEST(SimulatedArm, RotationFollowsTheSameProfile) {
+  SimulatedArmOptions o = noiseless();
+  o.acceleration_mm_s2 = 500;
+  SimulatedArm arm(o, kT0);
+  const Pose home = arm.nominal_at(kT0);
+  Pose target = shifted(home, 100, 0, 0);  // 2.1 s, as above; 30 deg takes only 0.33 s at 90 deg/s
+  target.linear() = target.linear() * Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ());
+  ASSERT_TRUE(arm.move_linear(target, 50, kT0).ok());
+  for (const Duration d : {Duration(50ms), Duration(1s), Duration(2050ms)}) {
+    const Pose p = arm.nominal_at(kT0 + d);
+    const double fraction = (p.translation().x() - 100) / 100;
+    EXPECT_NEAR(rotation_distance_rad(home, p), fraction * M_PI / 6, 1e-9);
+  }
+}
+
+TEST(SimulatedArmOptions, AccelerationMustNotBeNegative) {
+  SimulatedArmOptions o;
+  o.acceleration_mm_s2 = -1;
+  EXPECT_NE(o.validate().error().message.find("acceleration_mm_s2 = -1: must be >= 0"),
+            std::string::npos);
+}
+
 TEST(SimulatedArm, NoiseHasTheConfiguredSigmaAndRepeatsForASeed) {
   SimulatedArmOptions o = noiseless();
   o.repeatability_mm = 0.05;
