@@ -1,1 +1,2 @@
 add_subdirectory(seamtrack)
+add_subdirectory(yrc-sim)

@@ -789,6 +789,23 @@ TEST(Malformed, TheFirstBrokenRuleInTheOrderIsReported) {
   EXPECT_EQ(header_refusal(d)->added_status, 0xE4A6);
 }
 
+TEST(Malformed, AMalformedHeaderIsAnsweredWithTheFieldsItCarries) {
+  Datagram d = hex(kValidStatusRequest);
+  d[0] = 'y';  // identifier error
+  d[9] = 7;    // division
+  const auto header = peek_request_header(d);
+  ASSERT_TRUE(header.has_value());
+  EXPECT_EQ(static_cast<int>(header->division), 7);
+  EXPECT_EQ(header->request_id, 5);
+  EXPECT_EQ(header->command, Command::status);
+  EXPECT_EQ(header->service, Service::get_attribute_all);
+  const Reply reply = refusal_reply(*header, *header_refusal(d));
+  EXPECT_EQ(reply.header.request_id, 5);
+  EXPECT_EQ(reply.header.service, 0x81);
+  EXPECT_EQ(reply.header.added_status, 0xE4A6);
+  EXPECT_FALSE(peek_request_header(std::span(d).first(31)).has_value());  // nothing to echo
+}
+
 TEST(Malformed, RepliesNeedAck1Block80000000AndAnAddedStatusSizeUpTo2) {
   Datagram reply =
       hex(kYerc + "00 00 03 01 01 05 00 00 00 80" + kNines + "81 00 00 00 00 00 00 00");

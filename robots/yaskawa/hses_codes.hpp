@@ -20,8 +20,20 @@ inline constexpr std::uint8_t error = 0x1F;  // details in the added status
 inline constexpr std::uint8_t no_such_instance = 0x28;
 }  // namespace status
 
-// The added statuses this codec's rules answer with, and the busy ones a client retries on.
+// The added statuses this codec's rules answer with, the busy ones a client retries on, and the
+// state refusals of a controller (the emulator's).
 namespace added_status {
+inline constexpr std::uint16_t manipulator_operating = 0x2010;
+inline constexpr std::uint16_t hold_by_command = 0x2050;
+inline constexpr std::uint16_t alarm_occurring = 0x2060;  // error or alarm occurring
+inline constexpr std::uint16_t servo_off = 0x2070;
+inline constexpr std::uint16_t incorrect_mode = 0x2080;
+inline constexpr std::uint16_t remote_not_set = 0x2100;
+inline constexpr std::uint16_t user_coordinate_not_taught = 0x3350;
+inline constexpr std::uint16_t incorrect_control_group = 0x3370;
+inline constexpr std::uint16_t servo_cannot_turn_on = 0x3450;
+inline constexpr std::uint16_t no_such_job = 0x4040;
+inline constexpr std::uint16_t set_execution_job = 0x4060;
 inline constexpr std::uint16_t undefined_command = 0xA000;
 inline constexpr std::uint16_t instance_error = 0xA001;
 inline constexpr std::uint16_t attribute_error = 0xA002;

@@ -180,11 +180,10 @@ std::optional<Refusal> check_request_datagram(std::span<const std::uint8_t> data
   return check_header(datagram, false);
 }
 
-Result<Request> decode_request(std::span<const std::uint8_t> datagram) {
-  if (auto refusal = check_header(datagram, false)) return refusal->to_error();
+std::optional<RequestHeader> peek_request_header(std::span<const std::uint8_t> datagram) {
+  if (datagram.size() < kHeaderSize) return std::nullopt;
   ByteReader r(datagram.subspan(9));
-  Request request;
-  RequestHeader& h = request.header;
+  RequestHeader h;
   h.division = static_cast<Division>(r.u8());
   r.skip(1);  // ACK
   h.request_id = r.u8();
@@ -194,6 +193,13 @@ Result<Request> decode_request(std::span<const std::uint8_t> datagram) {
   h.instance = r.u16();
   h.attribute = r.u8();
   h.service = static_cast<Service>(r.u8());
+  return h;
+}
+
+Result<Request> decode_request(std::span<const std::uint8_t> datagram) {
+  if (auto refusal = check_header(datagram, false)) return refusal->to_error();
+  Request request;
+  request.header = *peek_request_header(datagram);
   const auto data = datagram.subspan(kHeaderSize);
   request.data.assign(data.begin(), data.end());
   return request;

@@ -141,6 +141,10 @@ Result<Datagram> encode(const Reply& reply);
 std::optional<Refusal> check_request_datagram(std::span<const std::uint8_t> datagram);
 // check_request_datagram(), then the header and data part.
 Result<Request> decode_request(std::span<const std::uint8_t> datagram);
+// The fields a reply echoes (division, request ID, service) and the rest of bytes 8-31 as they
+// are, unchecked: what a controller answers a malformed header with (refusal_reply()). nullopt
+// for a datagram shorter than the 32-byte header, which has nothing to echo.
+std::optional<RequestHeader> peek_request_header(std::span<const std::uint8_t> datagram);
 // Steps 1-8 for a reply.
 Result<Reply> decode_reply(std::span<const std::uint8_t> datagram);
 

@@ -1,0 +1,41 @@
+#include "emulated_arm.hpp"
+
+#include <memory>
+
+namespace seamtrack::yaskawa {
+
+sim::SimulatedArmOptions StandaloneArm::default_options() {
+  sim::SimulatedArmOptions o;
+  o.acceleration_mm_s2 = 1000;
+  o.repeatability_mm = 0;
+  o.repeatability_deg = 0;
+  return o;
+}
+
+Result<std::unique_ptr<StandaloneArm>> StandaloneArm::create(
+    const sim::SimulatedArmOptions& options, Clock& clock) {
+  if (Status s = options.validate(); !s) return std::move(s).error();
+  return std::unique_ptr<StandaloneArm>(new StandaloneArm(options, clock));
+}
+
+Pose StandaloneArm::measured_pose() {
+  const std::lock_guard held(mutex_);
+  return arm_.measured_at(clock_.now());
+}
+
+Status StandaloneArm::move_linear(const Pose& target, double speed_mm_s) {
+  const std::lock_guard held(mutex_);
+  return arm_.move_linear(target, speed_mm_s, clock_.now());
+}
+
+bool StandaloneArm::is_moving() {
+  const std::lock_guard held(mutex_);
+  return arm_.is_moving(clock_.now());
+}
+
+void StandaloneArm::stop() {
+  const std::lock_guard held(mutex_);
+  arm_.stop(clock_.now());
+}
+
+}  // namespace seamtrack::yaskawa

@@ -1,0 +1,56 @@
+// The arm a controller emulator drives (docs/yaskawa.md, "Emulator rules"): the emulator reads
+// the flange pose from it and hands it linear moves. The virtual cell plugs in the arm it renders
+// from; StandaloneArm is a sim::SimulatedArm on a clock of its own, for yrc-sim and the tests.
+#pragma once
+
+#include <memory>
+#include <mutex>
+
+#include "seamtrack/clock.hpp"
+#include "seamtrack/error.hpp"
+#include "seamtrack/pose.hpp"
+#include "simulated_arm.hpp"
+
+namespace seamtrack::yaskawa {
+
+// Called from the emulator's serving thread, one call at a time; an implementation shared with
+// other threads (the virtual cell's renderer) guards itself.
+class EmulatedArm {
+ public:
+  virtual ~EmulatedArm() = default;
+  // The flange in the robot's base frame, as the controller measures it now.
+  virtual Pose measured_pose() = 0;
+  // A straight-line move from where the arm is, at `speed_mm_s`. A refusal (a speed outside the
+  // arm's range, a move already running) is reported to the client as a speed error (B009).
+  virtual Status move_linear(const Pose& target, double speed_mm_s) = 0;
+  virtual bool is_moving() = 0;
+  // Ends the move where the arm is.
+  virtual void stop() = 0;
+};
+
+// A sim::SimulatedArm on `clock` (system_clock() for a real-time emulator), guarded by a mutex.
+class StandaloneArm final : public EmulatedArm {
+ public:
+  // The emulator's defaults: a trapezoidal profile at 1000 mm/s² and exact reports (no
+  // repeatability noise, so that a read-back equals the target to the µm).
+  static sim::SimulatedArmOptions default_options();
+
+  // Fails when `options` do not validate.
+  static Result<std::unique_ptr<StandaloneArm>> create(const sim::SimulatedArmOptions& options,
+                                                       Clock& clock);
+
+  Pose measured_pose() override;
+  Status move_linear(const Pose& target, double speed_mm_s) override;
+  bool is_moving() override;
+  void stop() override;
+
+ private:
+  StandaloneArm(const sim::SimulatedArmOptions& options, Clock& clock)
+      : clock_(clock), arm_(options, clock.now()) {}
+
+  Clock& clock_;
+  std::mutex mutex_;
+  sim::SimulatedArm arm_;
+};
+
+}  // namespace seamtrack::yaskawa
