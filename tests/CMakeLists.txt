@@ -52,6 +52,25 @@ endforeach()
 gtest_discover_tests(calibrate_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 gtest_discover_tests(calibrate_slow_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 1800)
 
+# yrc-sim answers a client that shares no code with ours: tests/yaskawa/hses_peer.py, written in
+# Python from the HSES tables, reads status and position and writes and reads back P005; once
+# with no reply delay and once with a real controller's 15-20 ms.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  foreach(variant IN ITEMS no_delay real_delay)
+    set(delay_args "")
+    if(variant STREQUAL "no_delay")
+      set(delay_args --delay-ms 0)
+    endif()
+    add_test(NAME yaskawa.hses_peer_against_yrc_sim.${variant}
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/yaskawa/run_peer_against_yrc_sim.py
+                     $<TARGET_FILE:yrc-sim> ${CMAKE_CURRENT_SOURCE_DIR}/yaskawa/hses_peer.py ${delay_args})
+    set_tests_properties(yaskawa.hses_peer_against_yrc_sim.${variant} PROPERTIES TIMEOUT 60)
+  endforeach()
+else()
+  message(STATUS "Python 3 not found: the HSES peer test against yrc-sim is not registered")
+endif()
+
 # The conformance kit on every plugin the project builds, and on the good fixtures.
 set(plain_plugins ${plugins})
 list(REMOVE_ITEM plain_plugins cone-plate)  # needs its required `plate`

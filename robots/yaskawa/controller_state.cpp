@@ -11,6 +11,8 @@ namespace {
 
 using std::chrono::steady_clock;
 
+constexpr std::uint16_t kOtherError = 0xCFFF;  // "other error" (hses.md §2.2)
+
 Refusal refusal(std::uint16_t added_status, std::string message) {
   return Refusal{status::error, added_status, std::move(message)};
 }
@@ -29,10 +31,10 @@ Answer refuse(const Request& r, const Refusal& why) {
 
 Answer accept(const Request& r, Result<Reply> reply) {
   if (reply) return Answer{std::move(reply).value(), {}};
-  // A value the codec cannot encode (a pose out of the i32 µm range): the controller's fault.
+  // A value the codec cannot encode (a pose out of the i32 µm range).
   return refuse(
-      r, refusal(0xCFFF, fmt::format("{}: cannot encode the reply: {}", to_string(r.header.command),
-                                     reply.error().message)));
+      r, refusal(kOtherError, fmt::format("{}: cannot encode the reply: {}",
+                                          to_string(r.header.command), reply.error().message)));
 }
 
 // check_request() accepted `r`, and parse_request<T>() runs the same rules.
@@ -94,7 +96,7 @@ std::optional<Answer> ControllerState::answer(std::span<const std::uint8_t> data
     return Answer{refusal_reply(*header, *why), why->message};
   auto request = decode_request(datagram);  // the header is valid: this cannot fail
   if (!request)
-    return Answer{refusal_reply(*header, refusal(0xCFFF, request.error().message)),
+    return Answer{refusal_reply(*header, refusal(kOtherError, request.error().message)),
                   request.error().message};
   return answer(*request);
 }
