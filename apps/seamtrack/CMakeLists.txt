@@ -15,9 +15,11 @@ add_executable(seamtrack
   point_cloud.cpp
   scanner.cpp
   svg_chart.cpp
+  virtual_controller.cpp
   manifest_report.hpp)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 target_link_libraries(seamtrack PRIVATE seamtrack_host seamtrack-virtual line-extraction-bench
+  yrc-emulator yaskawa-hses-bench
   seamtrack-history seamtrack::report
   CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(seamtrack PRIVATE

@@ -406,7 +406,6 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
   auto prepared = prepare_calibration(session, settings, out);
   if (!prepared) return prepared.error();
   CalibrationSetup& setup = *prepared;
-  host::DetectorInstance* detector = setup.detector;
   host::OptimiserInstance* optimiser = setup.optimiser;
   const auto& plate = setup.plate;
   const model::Parameters& start = setup.start;

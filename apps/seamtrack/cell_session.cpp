@@ -29,6 +29,7 @@ host::ManifestCheck check_cell_manifest(const std::filesystem::path& manifest,
 
 CellSession::~CellSession() {
   cell.reset();
+  controller.reset();
   if (world) virtual_cell::set_current_world(nullptr);
 }
 
@@ -48,6 +49,17 @@ OpenedCell open_cell(const std::filesystem::path& manifest, const Output& out) {
   if (session->world) {
     virtual_cell::set_current_world(session->world);
     session->clock = &session->world->clock();
+    if (const auto& config = session->world->config().controller) {
+      auto controller = VirtualController::start(*session->world, *config);
+      if (!controller) {
+        out.fail(controller.error().with_source("world.controller"));
+        opened.exit_code = exit_code_for(controller.error());
+        return opened;
+      }
+      session->controller = std::move(controller).value();
+      out.say("virtual cell: an HSES controller on {} drives the arm",
+              session->controller->endpoint().text());
+    }
   }
   auto cell = host::Cell::configure(session->check.manifest);
   if (!cell) {
@@ -55,14 +67,27 @@ OpenedCell open_cell(const std::filesystem::path& manifest, const Output& out) {
     opened.exit_code = exit_code_for(cell.error());
     return opened;
   }
+  // The emulated controller's arm is the world's: a simulated robot would be a second one.
+  if (session->controller && (*cell)->robot().plugin().name == "simulated-robot") {
+    out.fail(make_error(ErrorCode::invalid_argument,
+                        "`world.controller` drives the virtual arm, so the robot must be a link "
+                        "to it, not the simulated robot",
+                        manifest.string()),
+             "use `robot: {plugin: yaskawa-hses, params: {host: 127.0.0.1, port: ...}}`, or "
+             "remove `world.controller`");
+    opened.exit_code = kInvalidInput;
+    return opened;
+  }
   // The virtual cell runs on simulated time, which only a simulated robot follows.
   if (session->world && !session->world->has_arm()) {
     out.fail(make_error(ErrorCode::invalid_argument,
-                        fmt::format("a `world:` section needs the simulated robot; robot `{}` is "
-                                    "plugin `{}`, which does not run in the virtual world",
+                        fmt::format("a `world:` section needs the simulated robot or an emulated "
+                                    "controller (`world.controller`); robot `{}` is plugin `{}`, "
+                                    "which does not run in the virtual world alone",
                                     (*cell)->robot().id(), (*cell)->robot().plugin().name),
                         manifest.string()),
-             "remove `world:` to drive a real robot, or use `plugin: simulated-robot`");
+             "remove `world:` to drive a real robot, use `plugin: simulated-robot`, or add "
+             "`controller: {protocol: hses}` to `world:` for yaskawa-hses");
     opened.exit_code = kInvalidInput;
     return opened;
   }

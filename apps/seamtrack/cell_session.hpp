@@ -10,6 +10,7 @@
 #include "seamtrack/host/cell.hpp"
 #include "seamtrack/host/manifest.hpp"
 #include "seamtrack/virtual/world.hpp"
+#include "virtual_controller.hpp"
 
 namespace seamtrack::cli {
 
@@ -23,12 +24,13 @@ struct CellSession {
   host::ManifestCheck check;
   std::shared_ptr<virtual_cell::World> world;  // null on a real cell
   std::unique_ptr<host::Cell> cell;
-  Clock* clock = &system_clock();  // the world's simulated clock on the virtual cell
+  std::unique_ptr<VirtualController> controller;  // the world's emulated controller, if any
+  Clock* clock = &system_clock();                 // the world's simulated clock on the virtual cell
 
   explicit CellSession(host::ManifestCheck checked) : check(std::move(checked)) {}
   CellSession(const CellSession&) = delete;
   CellSession& operator=(const CellSession&) = delete;
-  ~CellSession();  // shuts the cell down, then forgets the world
+  ~CellSession();  // shuts the cell down, stops the controller, then forgets the world
 };
 
 // Checks, configures and activates. Errors are printed through `out`; the exit code comes with

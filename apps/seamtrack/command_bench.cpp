@@ -9,6 +9,7 @@
 #include "cell_session.hpp"
 #include "commands.hpp"
 #include "extraction_bench.hpp"
+#include "hses_bench.hpp"
 #include "line_extraction.hpp"
 #include "output.hpp"
 #include "seamtrack/virtual/renderer.hpp"
@@ -216,9 +217,37 @@ speedup_vs_baseline is the OpenCV baseline's time over ours; both single-threade
   seamtrack bench calibration --json bench.json
 JSON: lm_s, powell_s, speedup (powell_s / lm_s), lm_dev_mm, powell_dev_mm, detection_s, and on
 the virtual cell the RMS distance of each solution's points from the truth's.)");
-  return [options, extraction, rendering, render_options, calibration, calibration_manifest,
-          &global] {
+  auto* hses = bench->add_subcommand(
+      "hses", "the Yaskawa HSES client against the controller emulator, beside a bare UDP echo");
+  auto hses_options = std::make_shared<yaskawa::HsesBenchOptions>();
+  hses->add_option("--seconds", hses_options->seconds, "seconds per measurement")
+      ->capture_default_str()
+      ->check(CLI::Range(0.05, 60.0));
+  hses->footer(R"(Example:
+  seamtrack bench hses --json bench.json
+JSON: round_trips_per_s (0x75 position reads, emulator without reply delay, loopback),
+floor_round_trips_per_s (the same sizes echoed by a bare UDP thread), floor_ratio, and
+client_overhead_us (the client's encode, decode, match and parse per read, no network).)");
+  return [options, extraction, rendering, render_options, calibration, calibration_manifest, hses,
+          hses_options, &global] {
     Output out(global.json);
+    if (hses->parsed()) {
+      out.say("bench hses: {:.1f} s per measurement, 127.0.0.1", hses_options->seconds);
+      auto r = yaskawa::run_hses_bench(*hses_options);
+      if (!r) {
+        out.fail(r.error());
+        return out.finish({{"error", r.error().what()}}, exit_code_for(r.error()));
+      }
+      out.say("  client + emulator {:>9.0f} round trips/s", r->round_trips_per_s);
+      out.say("  bare UDP echo     {:>9.0f} round trips/s   ratio {:.2f}",
+              r->floor_round_trips_per_s, r->floor_ratio);
+      out.say("  client overhead   {:>9.2f} us per read (no network)", r->client_overhead_us);
+      return out.finish({{"round_trips_per_s", r->round_trips_per_s},
+                         {"floor_round_trips_per_s", r->floor_round_trips_per_s},
+                         {"floor_ratio", r->floor_ratio},
+                         {"client_overhead_us", r->client_overhead_us}},
+                        kSuccess);
+    }
     if (calibration->parsed()) {
       const std::filesystem::path manifest = calibration_manifest->empty()
                                                  ? default_calibration_manifest()

@@ -14,6 +14,7 @@ namespace seamtrack::cone_plate {
 namespace {
 
 constexpr int kNoPoint = -1;
+constexpr std::size_t kSurfaceStride = 32;  // the top surface is fitted to every 32nd point
 
 double median(std::vector<double> values) {
   if (values.empty()) return 0;
@@ -34,13 +35,16 @@ double robust_sigma(const std::vector<double>& values) {
 struct PointGrid {
   int rows = 0, cols = 0;
   std::vector<Eigen::Vector3d> points;
+  std::vector<PointRef> refs;             // per point: where in the scan it came from
   std::vector<int> cell;                  // rows x cols: index into points, or kNoPoint
   std::vector<std::pair<int, int>> span;  // per row: first and last column with a point
   [[nodiscard]] int at(int r, int c) const { return cell[std::size_t(r) * std::size_t(cols) + c]; }
 };
 
 // The image column of a point: u rounded to the nearest integer (-1 for points left of the image).
-int column_of(double u) { return u > -0.5 ? static_cast<int>(u + 0.5) : -1; }
+int column_of(double u) {
+  return u > -0.5 ? static_cast<int>(u + 0.5) : -1;
+}
 
 // Fills `g` (its buffers are reused from call to call: a scan is some 30 MB of points, and fresh
 // memory costs a page fault per 4 kB).
@@ -48,6 +52,7 @@ void base_points(const Scan& scan, const model::Parameters& p, PointGrid& g) {
   const model::Triangulator model(p);
   const Pose hand_eye = model::hand_eye_pose(p);
   g.points.clear();
+  g.refs.clear();
   g.cols = 0;
   g.rows = static_cast<int>(scan.profiles.size());
   std::size_t total = 0;
@@ -57,6 +62,7 @@ void base_points(const Scan& scan, const model::Parameters& p, PointGrid& g) {
       g.cols = std::max(g.cols, column_of(point.u) + 1);
   }
   g.points.reserve(total);
+  g.refs.reserve(total);
   g.cell.assign(std::size_t(g.rows) * std::size_t(g.cols), kNoPoint);
   g.span.assign(std::size_t(g.rows), {g.cols, -1});
   for (int r = 0; r < g.rows; ++r) {
@@ -76,6 +82,7 @@ void base_points(const Scan& scan, const model::Parameters& p, PointGrid& g) {
       if (!local.allFinite()) continue;
       cells[c] = static_cast<int>(g.points.size());
       g.points.push_back(rotation * local + translation);
+      g.refs.push_back({r, static_cast<int>(k)});
       first = std::min(first, c);
       last = std::max(last, c);
     }
@@ -120,14 +127,16 @@ std::optional<Plane> fit_plane(const std::vector<Eigen::Vector3d>& points,
 // The top surface: a first guess by RANSAC, then a plane fitted to the points that stay within a
 // shrinking band about it, so that the holes, the floor beyond the plate and stray points drop
 // out.
-std::optional<Plane> top_surface(const PointGrid& all, const Eigen::Vector3d& toward_sensor) {
+std::optional<Plane> top_surface(const PointGrid& all, const Eigen::Vector3d& toward_sensor,
+                                 std::vector<int>& inliers) {
   // A plane has three degrees of freedom: every 32nd point (some 30,000) fits it as well as all
   // of them (its tilt to 1e-6 rad at the surface noise of 0.01 mm).
   struct Sample {
     std::vector<Eigen::Vector3d> points;
   } g;
-  g.points.reserve(all.points.size() / 32 + 1);
-  for (std::size_t i = 0; i < all.points.size(); i += 32) g.points.push_back(all.points[i]);
+  g.points.reserve(all.points.size() / kSurfaceStride + 1);
+  for (std::size_t i = 0; i < all.points.size(); i += kSurfaceStride)
+    g.points.push_back(all.points[i]);
   if (g.points.size() < 3) return std::nullopt;
   // The first guess by RANSAC on a few thousand points: planes through three of them that face
   // the sensor (within 40 deg), scored by the points within 0.3 mm. The floor beside the plate
@@ -192,9 +201,33 @@ std::optional<Plane> top_surface(const PointGrid& all, const Eigen::Vector3d& to
       if (keep[i]) heights.push_back(plane->height(g.points[i]));
     plane->sigma = robust_sigma(heights);
     if (band < 0) break;  // the last fit, with the band of 4 sigma
+    inliers.clear();
     const double limit = band > 0 ? band : std::max(4.0 * plane->sigma, 0.005);
-    for (std::size_t i = 0; i < g.points.size(); ++i)
+    for (std::size_t i = 0; i < g.points.size(); ++i) {
       keep[i] = std::abs(plane->height(g.points[i])) < limit;
+      if (keep[i]) inliers.push_back(static_cast<int>(i * kSurfaceStride));
+    }
+  }
+  return plane;
+}
+
+// The plane through the surface points of an earlier segmentation, recomputed: a fit, then one
+// more without the points beyond 4 sigma (as top_surface's last step).
+std::optional<Plane> refit_surface(const std::vector<Eigen::Vector3d>& points,
+                                   const Eigen::Vector3d& toward_sensor) {
+  std::vector<char> keep(points.size(), 1);
+  std::optional<Plane> plane;
+  std::vector<double> heights;
+  for (int pass = 0; pass < 2; ++pass) {
+    plane = fit_plane(points, keep, toward_sensor);
+    if (!plane) return std::nullopt;
+    heights.clear();
+    for (std::size_t i = 0; i < points.size(); ++i)
+      if (keep[i]) heights.push_back(plane->height(points[i]));
+    plane->sigma = robust_sigma(heights);
+    const double limit = std::max(4.0 * plane->sigma, 0.005);
+    for (std::size_t i = 0; i < points.size(); ++i)
+      keep[i] = std::abs(plane->height(points[i])) < limit;
   }
   return plane;
 }
@@ -220,8 +253,7 @@ std::vector<Region> hole_regions(const PointGrid& g, const Plane& plane, double 
                    : 0;
   }
   cv::Mat mask;
-  cv::morphologyEx(below, mask, cv::MORPH_CLOSE,
-                   cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+  cv::morphologyEx(below, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
   cv::Mat labels;
   const int count = cv::connectedComponents(mask, labels, 8, CV_32S);
   std::vector<Region> regions(std::size_t(std::max(count - 1, 0)));
@@ -439,42 +471,53 @@ int ScanDetection::count(Verdict verdict) const {
                                         [&](const auto& h) { return h.verdict == verdict; }));
 }
 
-ScanDetection detect_cones(const world::ConePlate& plate, const Scan& scan,
-                           const model::Parameters& p, const DetectorOptions& options) {
-  ScanDetection result;
-  if (scan.profiles.empty() || scan.poses.size() != scan.profiles.size()) {
-    result.message = scan.profiles.empty() ? "the scan has no profiles"
-                                           : "the scan has no robot pose for every profile";
-    return result;
-  }
-  thread_local PointGrid grid;
-  base_points(scan, p, grid);
+namespace {
+
+// The depth threshold and fit limit for a surface of this noise (options override them).
+struct Limits {
+  double threshold_mm = 0, max_rms_mm = 0;
+};
+Limits limits_for(const world::ConePlate& plate, const Plane& plane,
+                  const DetectorOptions& options) {
+  const double tan_beta = std::tan(plate.beta_rad());
+  const double small_depth =
+      (plate.hole_diameter_mm() / 2 - plate.bore_diameter_mm() / 2) / tan_beta;
+  return {options.threshold_mm > 0 ? options.threshold_mm
+                                   : std::clamp(6.0 * plane.sigma, 0.03, 0.3 * small_depth),
+          options.max_fit_rms_mm > 0 ? options.max_fit_rms_mm : std::max(4.0 * plane.sigma, 0.02)};
+}
+
+bool usable(const Scan& scan, ScanDetection& result) {
+  if (!scan.profiles.empty() && scan.poses.size() == scan.profiles.size()) return true;
+  result.message = scan.profiles.empty() ? "the scan has no profiles"
+                                         : "the scan has no robot pose for every profile";
+  return false;
+}
+
+// The sensor looks along +Z_S: the surface normal toward the sensor is -Z_S.
+Eigen::Vector3d toward_sensor(const Scan& scan, const Pose& hand_eye) {
+  return -(scan.poses.front().pose * hand_eye).linear().col(2);
+}
+
+// Every hole region measured (cone fit, size, where the laser crossed it), then the grid indexed
+// from the three large holes: the part of a detection that depends on the parameters only
+// through the points.
+void measure_and_index(const world::ConePlate& plate, const Scan& scan, const model::Parameters& p,
+                       const DetectorOptions& options, const std::vector<Eigen::Vector3d>& points,
+                       const Plane& surface, const std::vector<Region>& regions,
+                       ScanDetection& result) {
+  const Plane* plane = &surface;
   const Pose hand_eye = model::hand_eye_pose(p);
-  // The sensor looks along +Z_S: the surface normal toward the sensor is -Z_S.
-  const Eigen::Vector3d toward_sensor = -(scan.poses.front().pose * hand_eye).linear().col(2);
-  const auto plane = top_surface(grid, toward_sensor);
-  if (!plane || grid.points.size() < 100) {
-    result.message = fmt::format("only {} points: the plate is not in view", grid.points.size());
-    return result;
-  }
   result.plane_normal = plane->normal;
   result.plane_point = plane->point;
   result.surface_sigma_mm = plane->sigma;
-
   const double tan_beta = std::tan(plate.beta_rad());
   const double small_radius = plate.hole_diameter_mm() / 2;
   const double large_radius = plate.large_hole_diameter_mm() / 2;
   const double bore_radius = plate.bore_diameter_mm() / 2;
   const double small_depth = (small_radius - bore_radius) / tan_beta;
-  const double threshold = options.threshold_mm > 0
-                               ? options.threshold_mm
-                               : std::clamp(6.0 * plane->sigma, 0.03, 0.3 * small_depth);
-  const double max_rms =
-      options.max_fit_rms_mm > 0 ? options.max_fit_rms_mm : std::max(4.0 * plane->sigma, 0.02);
+  const auto [threshold, max_rms] = limits_for(plate, surface, options);
   result.threshold_mm = threshold;
-
-  const std::vector<Region> regions = merge_pieces(hole_regions(grid, *plane, threshold), grid,
-                                                   *plane, plate.raster_mm(), 1.5 * large_radius);
   std::vector<int> large;
   for (const Region& region : regions) {
     if (region.point_indices.size() < 4) continue;  // a speck of noise, not worth a verdict
@@ -485,7 +528,7 @@ ScanDetection detect_cones(const world::ConePlate& plate, const Scan& scan,
     d.reserve(region.point_indices.size());
     Eigen::Vector2d mean = Eigen::Vector2d::Zero();
     for (int k : region.point_indices) {
-      const Eigen::Vector3d& x = grid.points[std::size_t(k)];
+      const Eigen::Vector3d& x = points[std::size_t(k)];
       q.push_back(plane->in_plane(x));
       d.push_back(-plane->height(x));
       mean += q.back();
@@ -560,7 +603,7 @@ ScanDetection detect_cones(const world::ConePlate& plate, const Scan& scan,
         "among the {} large ones: nothing indexed (surface sigma {:.4f} mm, threshold {:.3f} mm)",
         measured, rejections(), plate.geometry().x_offset, plate.geometry().y_offset, large.size(),
         plane->sigma, threshold);
-    return result;
+    return;
   }
   // The grid: origin, X toward the second large hole, Y toward the third (right-handed with the
   // normal toward the sensor), each scaled by the measured spacing of the large holes.
@@ -573,7 +616,7 @@ ScanDetection detect_cones(const world::ConePlate& plate, const Scan& scan,
     result.message =
         "the large holes are mirrored (the third is on -Y): check the plate file's x_offset and "
         "y_offset, or the sensor's hand-eye orientation";
-    return result;
+    return;
   }
   const double raster = plate.raster_mm();
   const double x_pitch = x_axis.dot(to_x) / plate.geometry().x_offset;
@@ -615,6 +658,89 @@ ScanDetection detect_cones(const world::ConePlate& plate, const Scan& scan,
   result.message =
       fmt::format("{} cones indexed{}; surface sigma {:.4f} mm, threshold {:.3f} mm",
                   result.count(Verdict::indexed), rejections(), plane->sigma, threshold);
+}
+
+}  // namespace
+
+ScanDetection detect_cones(const world::ConePlate& plate, const Scan& scan,
+                           const model::Parameters& p, const DetectorOptions& options,
+                           Segmentation* segmentation) {
+  ScanDetection result;
+  if (!usable(scan, result)) return result;
+  thread_local PointGrid grid;
+  base_points(scan, p, grid);
+  std::vector<int> surface_points;
+  const auto plane =
+      top_surface(grid, toward_sensor(scan, model::hand_eye_pose(p)), surface_points);
+  if (!plane || grid.points.size() < 100) {
+    result.message = fmt::format("only {} points: the plate is not in view", grid.points.size());
+    return result;
+  }
+  const double large_radius = plate.large_hole_diameter_mm() / 2;
+  const std::vector<Region> regions =
+      merge_pieces(hole_regions(grid, *plane, limits_for(plate, *plane, options).threshold_mm),
+                   grid, *plane, plate.raster_mm(), 1.5 * large_radius);
+  measure_and_index(plate, scan, p, options, grid.points, *plane, regions, result);
+  if (segmentation) {
+    segmentation->surface.clear();
+    for (int k : surface_points) segmentation->surface.push_back(grid.refs[std::size_t(k)]);
+    segmentation->holes.clear();
+    for (const Region& region : regions) {
+      Segmentation::Hole& hole = segmentation->holes.emplace_back();
+      hole.touches_edge = region.touches_edge;
+      hole.first_row = region.first_row;
+      hole.last_row = region.last_row;
+      hole.points.reserve(region.point_indices.size());
+      for (int k : region.point_indices) hole.points.push_back(grid.refs[std::size_t(k)]);
+    }
+  }
+  return result;
+}
+
+ScanDetection redetect_cones(const world::ConePlate& plate, const Scan& scan,
+                             const model::Parameters& p, const Segmentation& segmentation,
+                             const DetectorOptions& options) {
+  ScanDetection result;
+  if (!usable(scan, result)) return result;
+  const model::Triangulator model(p);
+  const Pose hand_eye = model::hand_eye_pose(p);
+  std::vector<Pose> sensor_in_base(scan.poses.size());
+  for (std::size_t r = 0; r < scan.poses.size(); ++r)
+    sensor_in_base[r] = scan.poses[r].pose * hand_eye;
+  auto point_of = [&](PointRef ref) -> Eigen::Vector3d {
+    const Profile& profile = scan.profiles[std::size_t(ref.row)];
+    const auto k = std::size_t(ref.index);
+    const Eigen::Vector3d local =
+        profile.has_3d() ? profile.sensor_points[k]
+                         : model.sensor_point(profile.points[k].u, profile.points[k].v);
+    return sensor_in_base[std::size_t(ref.row)] * local;
+  };
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(segmentation.surface.size());
+  for (PointRef ref : segmentation.surface) points.push_back(point_of(ref));
+  const auto plane = refit_surface(points, toward_sensor(scan, hand_eye));
+  if (!plane) {
+    result.message = "the surface of the earlier segmentation has too few points";
+    return result;
+  }
+  // The holes' points again: those still below the threshold of the refitted surface.
+  const double threshold = limits_for(plate, *plane, options).threshold_mm;
+  points.clear();
+  std::vector<Region> regions;
+  regions.reserve(segmentation.holes.size());
+  for (const Segmentation::Hole& hole : segmentation.holes) {
+    Region& region = regions.emplace_back();
+    region.touches_edge = hole.touches_edge;
+    region.first_row = hole.first_row;
+    region.last_row = hole.last_row;
+    for (PointRef ref : hole.points) {
+      const Eigen::Vector3d x = point_of(ref);
+      if (!x.allFinite() || plane->height(x) >= -threshold) continue;
+      region.point_indices.push_back(static_cast<int>(points.size()));
+      points.push_back(x);
+    }
+  }
+  measure_and_index(plate, scan, p, options, points, *plane, regions, result);
   return result;
 }
 

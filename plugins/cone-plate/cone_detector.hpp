@@ -69,9 +69,38 @@ struct ScanDetection {
   [[nodiscard]] int count(Verdict verdict) const;
 };
 
+// A point of a scan: profile (row) and index in it.
+struct PointRef {
+  int row = 0, index = 0;
+};
+
+// Which points of a scan formed the top surface (its fitted sample) and each hole region: what
+// a re-detection with refined parameters reuses. The segmentation hardly depends on the
+// parameters (they move points by micrometres, the regions' edges are millimetres away), the
+// centres do.
+struct Segmentation {
+  std::vector<PointRef> surface;
+  struct Hole {
+    std::vector<PointRef> points;  // below the surface by more than the threshold
+    bool touches_edge = false;
+    int first_row = 0, last_row = 0;
+  };
+  std::vector<Hole> holes;
+};
+
 // Detects and indexes the cones of `plate` in `scan`, with the parameters `p` (the scan's own
-// `parameters` are ignored). Profiles without sensor points are triangulated with `p`.
+// `parameters` are ignored). Profiles without sensor points are triangulated with `p`. With
+// `segmentation`, it also keeps which points made the surface and each hole.
 ScanDetection detect_cones(const world::ConePlate& plate, const Scan& scan,
-                           const model::Parameters& p, const DetectorOptions& options = {});
+                           const model::Parameters& p, const DetectorOptions& options = {},
+                           Segmentation* segmentation = nullptr);
+
+// Re-measures the same scan with other parameters on an earlier segmentation: the surface refitted
+// to its points, each hole's points triangulated again (those still below the threshold), every
+// cone fitted, located and indexed as by detect_cones. A few times faster: the segmentation
+// (triangulating every point, the surface's RANSAC, the hole mask) is most of a detection.
+ScanDetection redetect_cones(const world::ConePlate& plate, const Scan& scan,
+                             const model::Parameters& p, const Segmentation& segmentation,
+                             const DetectorOptions& options = {});
 
 }  // namespace seamtrack::cone_plate

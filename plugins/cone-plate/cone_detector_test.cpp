@@ -105,7 +105,9 @@ TEST(ConeDetector, RejectsTheHolesTheLineEndCuts) {
   // What is indexed is whole: the rows from y = -8 mm up, 12 rows of 23.
   EXPECT_EQ(d.count(Verdict::indexed), 12 * 23) << d.message;
   for (const DetectedHole& h : d.holes)
-    if (h.verdict == Verdict::indexed) EXPECT_GT(h.centre_base.y(), -8.5) << h.j;
+    if (h.verdict == Verdict::indexed) {
+      EXPECT_GT(h.centre_base.y(), -8.5) << h.j;
+    }
 }
 
 TEST(ConeDetector, IndexesTheLargePlate) {

@@ -29,6 +29,11 @@ target_link_libraries(yrc-emulator PUBLIC yaskawa-hses-client simulated-robot-co
 set_target_properties(yrc-emulator PROPERTIES CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON)
 
+# `seamtrack bench hses`: the client against the emulator, beside a bare UDP echo.
+add_library(yaskawa-hses-bench STATIC hses_bench.cpp)
+target_include_directories(yaskawa-hses-bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(yaskawa-hses-bench PUBLIC yrc-emulator)
+
 # The robot link.
 seamtrack_add_plugin(yaskawa-hses SOURCES yaskawa_hses.cpp)
 target_link_libraries(yaskawa-hses PRIVATE yaskawa-hses-client seamtrack-virtual)
@@ -43,13 +48,20 @@ if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
   add_executable(controller_emulator_tests controller_emulator_test.cpp)
   target_link_libraries(controller_emulator_tests PRIVATE yrc-emulator GTest::gtest_main)
   gtest_discover_tests(controller_emulator_tests DISCOVERY_TIMEOUT 60)
+  add_executable(yaskawa_hses_tests yaskawa_hses_test.cpp)
+  target_link_libraries(yaskawa_hses_tests PRIVATE yrc-emulator seamtrack_host GTest::gtest_main)
+  target_compile_definitions(yaskawa_hses_tests PRIVATE
+    SEAMTRACK_YASKAWA_PLUGIN="$<TARGET_FILE:yaskawa-hses>")
+  add_dependencies(yaskawa_hses_tests yaskawa-hses)
+  gtest_discover_tests(yaskawa_hses_tests DISCOVERY_TIMEOUT 60)
 endif()
 
 # The decoders' libFuzzer target. libFuzzer comes with clang, so it is built with clang apart
 # from the main toolchain (against the same SDK library); `ctest -R hses.fuzz` runs it for a
-# bounded time. Without clang the test is not defined and the README says so.
+# bounded time. Without clang the test is not defined and the README says so. Not in the
+# sanitizer build: its SDK library carries GCC's ASan runtime, which cannot meet clang's.
 find_program(SEAMTRACK_CLANGXX NAMES clang++ clang++-14)
-if(SEAMTRACK_CLANGXX AND SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
+if(SEAMTRACK_CLANGXX AND SEAMTRACK_BUILD_TESTS AND BUILD_TESTING AND NOT SEAMTRACK_SANITIZE)
   set(fuzz_sources fuzz/hses_fuzz.cpp hses_codes.cpp hses_datagram.cpp hses_messages.cpp
       hses_move.cpp hses_plural.cpp hses_position.cpp)
   list(TRANSFORM fuzz_sources PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)

@@ -240,7 +240,7 @@ TEST(ControllerEmulator, PositionReplySizeIsConfigurable) {
     EmulatorOptions o = fast_options();
     o.position_reply_size = size;
     Cell cell = open_cell(o);
-    auto reply = cell.client->round_trip(to_request(PositionRead{}).value(), true);
+    auto reply = cell.client->round_trip(to_request(PositionRead{}).value(), 2, false);
     ASSERT_TRUE(reply.ok());
     EXPECT_EQ(reply->value.data.size(), size);
     EXPECT_TRUE(cell.client->read(PositionRead{}).ok());

@@ -67,7 +67,8 @@ Result<std::optional<Timed<Reply>>> HsesClient::attempt(Request& request) {
   }
 }
 
-Result<Timed<Reply>> HsesClient::round_trip(Request request, bool retry_timeouts) {
+Result<Timed<Reply>> HsesClient::round_trip(Request request, int retries, bool command) {
+  if (command) retries = 0;
   const std::lock_guard one_at_a_time(mutex_);
   int timeouts = 0, busy = 0;
   for (;;) {
@@ -78,17 +79,16 @@ Result<Timed<Reply>> HsesClient::round_trip(Request request, bool retry_timeouts
         const std::lock_guard held(counters_mutex_);
         ++counters_.timeouts;
       }
-      if (retry_timeouts && timeouts++ < options_.read_retries) continue;
+      if (timeouts++ < retries) continue;
       return make_error(
           ErrorCode::timeout,
-          retry_timeouts
-              ? fmt::format("{}: no reply from {} in {} attempts of {} ms",
-                            to_string(request.header.command), options_.controller.text(),
-                            options_.read_retries + 1, options_.timeout.count())
-              : fmt::format("{}: no reply from {} within {} ms; the command is not confirmed "
-                            "(the controller may or may not have acted: read its status)",
-                            to_string(request.header.command), options_.controller.text(),
-                            options_.timeout.count()),
+          !command ? fmt::format("{}: no reply from {} in {} attempt{} of {} ms",
+                                 to_string(request.header.command), options_.controller.text(),
+                                 retries + 1, retries == 0 ? "" : "s", options_.timeout.count())
+                   : fmt::format("{}: no reply from {} within {} ms; the command is not confirmed "
+                                 "(the controller may or may not have acted: read its status)",
+                                 to_string(request.header.command), options_.controller.text(),
+                                 options_.timeout.count()),
           "hses");
     }
     const ReplyHeader& h = (**got).value.header;

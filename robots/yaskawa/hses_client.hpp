@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -52,16 +53,17 @@ class HsesClient {
   // Binds an ephemeral local port (on the loopback for a loopback controller).
   static Result<std::unique_ptr<HsesClient>> open(const ClientOptions& options);
 
-  // A read (status, position, variables, alarms): retried after a timeout. The parsed reply
-  // with the request's timing.
+  // A read (status, position, variables, alarms): retried after a timeout, `retries` times
+  // (default: the options' read_retries; a pose stream takes none, as a late sample is worth
+  // nothing). The parsed reply with the request's timing.
   template <class Message>
-  auto read(const Message& message) {
+  auto read(const Message& message, std::optional<int> retries = std::nullopt) {
     using Parsed = decltype(parse_reply(message, std::declval<const Reply&>()));  // Result<T>
     using T = std::remove_cvref_t<decltype(std::declval<Parsed&>().value())>;
     using Out = Result<Timed<T>>;
     auto request = to_request(message);
     if (!request) return Out(std::move(request).error());
-    auto reply = round_trip(std::move(*request), true);
+    auto reply = round_trip(std::move(*request), retries.value_or(options_.read_retries), false);
     if (!reply) return Out(std::move(reply).error());
     Parsed parsed = parse_reply(message, reply->value);
     if (!parsed) return Out(std::move(parsed).error());
@@ -74,7 +76,7 @@ class HsesClient {
   Status command(const Message& message) {
     auto request = to_request(message);
     if (!request) return std::move(request).error();
-    auto reply = round_trip(std::move(*request), false);
+    auto reply = round_trip(std::move(*request), 0, true);
     if (!reply) return std::move(reply).error();
     return parse_reply(message, reply->value);
   }
@@ -82,8 +84,9 @@ class HsesClient {
   [[nodiscard]] ClientCounters counters() const;
   [[nodiscard]] const ClientOptions& options() const { return options_; }
 
-  // The raw exchange: sends `request` with the next request ID until a matching reply arrives.
-  Result<Timed<Reply>> round_trip(Request request, bool retry_timeouts);
+  // The raw exchange: sends `request` with the next request ID until a matching reply arrives,
+  // at most 1 + `retries` times after timeouts (a `command` is never retried: retries is 0).
+  Result<Timed<Reply>> round_trip(Request request, int retries, bool command);
 
  private:
   HsesClient(const ClientOptions& options, UdpSocket socket)

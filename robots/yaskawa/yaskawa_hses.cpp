@@ -320,7 +320,7 @@ class YaskawaHses final : public RobotLink,
     auto next = std::chrono::steady_clock::now();
     while (!stop.stop_requested()) {
       auto position =
-          client_->read(PositionRead{ControlGroup::robot, robot_, PositionKind::cartesian});
+          client_->read(PositionRead{ControlGroup::robot, robot_, PositionKind::cartesian}, 0);
       auto pose = position ? timed_pose(*position) : Result<TimedPose>(position.error());
       {
         const std::lock_guard held(stream_mutex_);

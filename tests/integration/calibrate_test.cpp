@@ -52,5 +52,27 @@ TEST_F(Calibrate, BadCalibrationSettingsAreRefusedWithTheirKey) {
   EXPECT_NE((r.out + r.err).find("calibration.speeed: unknown key"), std::string::npos);
 }
 
+// Issue 5: the same calibration through the real Yaskawa link, over UDP, against the emulated
+// controller that drives the world's arm (on a port of its own, so that runs do not collide).
+TEST_F(Calibrate, ThroughTheYaskawaLinkItConvergesLikeWithTheSimulatedRobot) {
+  std::ifstream in(fs::path(kSourceDir) / "examples/cells/calibrate-small-plate-yaskawa.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  const std::string port = std::to_string(20000 + ::getpid() % 20000);
+  for (auto at = text.find("10040"); at != std::string::npos; at = text.find("10040", at))
+    text.replace(at, 5, port);
+  const fs::path cell = dir_ / "yaskawa.yaml";
+  std::ofstream(cell) << text;
+  const json j = calibrate(cell);
+  ASSERT_TRUE(j.is_object());
+  print(j);
+  EXPECT_TRUE(j["converged"].get<bool>());
+  EXPECT_TRUE(j["accepted"].get<bool>());
+  EXPECT_LT(j["dev_mm"].get<double>(), 0.1);
+  EXPECT_LE(j["truth"]["holdout_rms_mm"]["x"].get<double>(), 0.04);
+  EXPECT_LE(j["truth"]["holdout_rms_mm"]["y"].get<double>(), 0.02);
+  // Z: as with the simulated robot, limited by the robot's per-move error (docs/calibration.md).
+  EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.03);
+}
+
 }  // namespace
 }  // namespace calibrate_test

@@ -76,6 +76,46 @@ class Parser {
   bool ok_ = true;
 };
 
+void parse_controller(Parser& p, const YAML::Node& section, WorldConfig& config) {
+  if (!section.IsMap()) {
+    p.error("world.controller", section,
+            "expected a map: {protocol: hses, port: 10040, reply_delay_ms: 0, packet_loss: 0}");
+    return;
+  }
+  WorldConfig::Controller c;
+  const std::vector<std::string> keys = {"protocol", "port", "reply_delay_ms", "packet_loss"};
+  for (auto it = section.begin(); it != section.end(); ++it) {
+    const std::string key = it->first.as<std::string>("");
+    const std::string path = "world.controller." + key;
+    const YAML::Node value = it->second;
+    if (key == "protocol") {
+      if (auto v = p.choice(path, value, {"hses"})) c.protocol = *v;
+    } else if (key == "port") {
+      const auto v = p.number(path, value);
+      if (v && (*v < 0 || *v > 65535 || std::floor(*v) != *v))
+        p.error(path, value,
+                fmt::format("expected a port in [0, 65535] (0: any free), got {}", *v));
+      else if (v)
+        c.port = static_cast<std::uint16_t>(*v);
+    } else if (key == "reply_delay_ms") {
+      const auto v = p.number(path, value);
+      if (v && (*v < 0 || *v > 1000))
+        p.error(path, value, fmt::format("expected [0, 1000] ms, got {}", *v));
+      else if (v)
+        c.reply_delay_ms = *v;
+    } else if (key == "packet_loss") {
+      const auto v = p.number(path, value);
+      if (v && (*v < 0 || *v >= 1))
+        p.error(path, value, fmt::format("expected a probability in [0, 1), got {}", *v));
+      else if (v)
+        c.packet_loss = *v;
+    } else {
+      p.unknown_key("world.controller.", it->first, keys);
+    }
+  }
+  config.controller = c;
+}
+
 }  // namespace
 
 std::optional<WorldConfig> parse_world_config(const YAML::Node& world,
@@ -87,8 +127,8 @@ std::optional<WorldConfig> parse_world_config(const YAML::Node& world,
     p.error("world", world, "expected a map describing the virtual world");
     return std::nullopt;
   }
-  const std::vector<std::string> keys = {"scene",           "seed",        "noise", "scene_pose",
-                                         "noise_overrides", "sensor_truth"};
+  const std::vector<std::string> keys = {
+      "scene", "seed", "noise", "scene_pose", "noise_overrides", "sensor_truth", "controller"};
   YAML::Node overrides;
   for (auto it = world.begin(); it != world.end(); ++it) {
     const std::string key = it->first.as<std::string>("");
@@ -130,6 +170,8 @@ std::optional<WorldConfig> parse_world_config(const YAML::Node& world,
       if (good) config.scene_pose = pose_from_yaskawa({v[0], v[1], v[2], v[3], v[4], v[5]});
     } else if (key == "noise_overrides") {
       overrides.reset(value);
+    } else if (key == "controller") {
+      parse_controller(p, value, config);
     } else {
       p.unknown_key("world.", it->first, keys);
     }

@@ -61,6 +61,15 @@ struct WorldConfig {
   // The scene frame in the robot base: by default 600 mm in front of the robot, on its floor.
   Pose scene_pose = pose_from_yaskawa({600, 0, 0, 0, 0, 0});
   bool perturbed_sensor = true;  // false: the true sensor is the datasheet
+  // An emulated robot controller on the loopback that drives the world's arm, so that a real
+  // robot-link plugin runs the virtual cell (docs/yaskawa.md): `controller: {protocol: hses}`.
+  struct Controller {
+    std::string protocol = "hses";
+    std::uint16_t port = 10040;  // on 127.0.0.1; 0: any free port
+    double reply_delay_ms = 0;   // simulated time does not wait; a real YRC1000 takes 15-20 ms
+    double packet_loss = 0;      // probability that a request is lost
+  };
+  std::optional<Controller> controller;
 };
 
 // The true flange motion, published by a simulated robot (with its positioning errors).
