@@ -63,10 +63,17 @@ if(Python3_Interpreter_FOUND)
       set(delay_args --delay-ms 0)
     endif()
     add_test(NAME yaskawa.hses_peer_against_yrc_sim.${variant}
-             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/yaskawa/run_peer_against_yrc_sim.py
-                     $<TARGET_FILE:yrc-sim> ${CMAKE_CURRENT_SOURCE_DIR}/yaskawa/hses_peer.py ${delay_args})
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/yaskawa/run_against_yrc_sim.py
+                     $<TARGET_FILE:yrc-sim> ${delay_args} -- ${Python3_EXECUTABLE}
+                     ${CMAKE_CURRENT_SOURCE_DIR}/yaskawa/hses_peer.py 127.0.0.1 {port})
     set_tests_properties(yaskawa.hses_peer_against_yrc_sim.${variant} PROPERTIES TIMEOUT 60)
   endforeach()
+  # The conformance kit on the Yaskawa link needs a controller to activate against.
+  add_test(NAME conformance.yaskawa-hses
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/yaskawa/run_against_yrc_sim.py
+                   $<TARGET_FILE:yrc-sim> --delay-ms 0 -- $<TARGET_FILE:seamtrack> plugins
+                   --check $<TARGET_FILE:yaskawa-hses> --params {params})
+  set_tests_properties(conformance.yaskawa-hses PROPERTIES TIMEOUT 120)
 else()
   message(STATUS "Python 3 not found: the HSES peer test against yrc-sim is not registered")
 endif()
@@ -74,7 +81,7 @@ endif()
 # The conformance kit on every plugin the project builds, and on the good fixtures.
 set(plain_plugins ${plugins})
 list(REMOVE_ITEM plain_plugins cone-plate)    # needs its required `plate`
-list(REMOVE_ITEM plain_plugins yaskawa-hses)  # needs a controller: robots/yaskawa runs it on yrc-sim
+list(REMOVE_ITEM plain_plugins yaskawa-hses)  # needs a controller: run against yrc-sim above
 foreach(plugin ${plain_plugins} fixture-robot fixture-sensor fixture-optimiser)
   add_test(NAME conformance.${plugin}
            COMMAND seamtrack plugins --check $<TARGET_FILE:${plugin}>)

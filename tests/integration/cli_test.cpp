@@ -1,5 +1,8 @@
 // The seamtrack program as a user runs it: exit codes, messages, --json.
+#include <unistd.h>
+
 #include <algorithm>
+#include <fstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -226,6 +229,38 @@ TEST(Cli, DemoRunsTheVirtualCellAndWritesAReport) {
   EXPECT_TRUE(
       has(r.err, "\n" + std::to_string(run["samples"].get<int>()) + "\n"));  // one dot a pose
   EXPECT_TRUE(has(r.err, "t_s,x_mm,y_mm,z_mm,rx_deg,ry_deg,rz_deg,leg,deviation_mm"));
+}
+
+}  // namespace
+
+namespace {
+
+// Issue 5: the acceptance fields of `seamtrack bench hses` (no timing is asserted here).
+TEST(Cli, BenchHsesReportsRoundTripsAndTheClientsOverhead) {
+  const CliRun r = seamtrack("bench hses --seconds 0.1 --json -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* field :
+       {"round_trips_per_s", "client_overhead_us", "floor_round_trips_per_s", "floor_ratio"}) {
+    ASSERT_TRUE(j[field].is_number()) << field << ": " << r.out;
+    EXPECT_GT(j[field].get<double>(), 0) << field;
+  }
+  EXPECT_GT(j["round_trips_per_s"].get<double>(), 100);  // loopback, no reply delay
+}
+
+TEST(Cli, BadWorldControllerSettingsAreReportedAtTheirKey) {
+  const fs::path dir = fs::temp_directory_path() / ("seamtrack-controller-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / "bad-controller.yaml";
+  std::ofstream(file) << "cell: c\nworld: {scene: cone-plate-small, controller: {protocol: kuka, "
+                         "port: 70000, packet_loss: 1.5, colour: red}}\nrobot: {id: r1, plugin: "
+                         "yaskawa-hses, params: {host: 127.0.0.1}}\n";
+  const CliRun r = seamtrack("check '" + file.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  for (const char* key : {"world.controller.protocol", "world.controller.port",
+                          "world.controller.packet_loss", "world.controller.colour"})
+    EXPECT_TRUE(has(r.out + r.err, key)) << key << "\n" << r.out << r.err;
+  fs::remove_all(dir);
 }
 
 }  // namespace

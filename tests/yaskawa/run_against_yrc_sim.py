@@ -1,12 +1,16 @@
 #!/usr/bin/env python3
-"""Starts yrc-sim on a free port, runs the independent peer (hses_peer.py) against it, stops it.
+"""Starts yrc-sim on a free port, runs a command against it, stops it.
 
-usage: run_peer_against_yrc_sim.py YRC_SIM HSES_PEER [YRC_SIM_OPTION ...]
+usage: run_against_yrc_sim.py YRC_SIM [YRC_SIM_OPTION ...] -- COMMAND [ARG ...]
 yrc-sim gets --port 0 and the options given; its first line of stdout is the port it bound.
-Exit code: the peer's (0 when every check passed), or 1 when yrc-sim misbehaved.
+In COMMAND, {port} becomes that port, and {params} a YAML file `host: 127.0.0.1, port: PORT`
+(for `seamtrack plugins --check yaskawa-hses.so --params {params}`).
+Exit code: the command's (0 when every check passed), or 1 when yrc-sim misbehaved.
 """
 
+import os
 import select
+import tempfile
 import signal
 import subprocess
 import sys
@@ -17,7 +21,7 @@ STOP_TIMEOUT_S = 5
 
 
 def fail(message, simulator=None):
-    print(f"run_peer_against_yrc_sim: {message}", file=sys.stderr)
+    print(f"run_against_yrc_sim: {message}", file=sys.stderr)
     if simulator is not None and simulator.poll() is None:
         simulator.kill()
         simulator.wait()
@@ -25,10 +29,11 @@ def fail(message, simulator=None):
 
 
 def main():
-    if len(sys.argv) < 3:
+    if "--" not in sys.argv[2:]:
         print(__doc__, file=sys.stderr)
         return 2
-    yrc_sim, peer, options = sys.argv[1], sys.argv[2], sys.argv[3:]
+    split = sys.argv.index("--", 2)
+    yrc_sim, options, command = sys.argv[1], sys.argv[2:split], sys.argv[split + 1:]
     simulator = subprocess.Popen([yrc_sim, "--port", "0", *options], stdout=subprocess.PIPE,
                                  text=True)
     ready, _, _ = select.select([simulator.stdout], [], [], START_TIMEOUT_S)
@@ -38,11 +43,15 @@ def main():
                     simulator)
     port = line.strip()
     print(f"yrc-sim listens on 127.0.0.1:{port}")
+    with tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False) as params:
+        params.write(f"host: 127.0.0.1\nport: {port}\n")
+    command = [a.replace("{port}", port).replace("{params}", params.name) for a in command]
     try:
-        result = subprocess.run([sys.executable, peer, "127.0.0.1", port],
-                                timeout=PEER_TIMEOUT_S, check=False)
+        result = subprocess.run(command, timeout=PEER_TIMEOUT_S, check=False)
     except subprocess.TimeoutExpired:
-        return fail(f"the peer did not finish within {PEER_TIMEOUT_S} s", simulator)
+        return fail(f"{command[0]} did not finish within {PEER_TIMEOUT_S} s", simulator)
+    finally:
+        os.unlink(params.name)
     simulator.send_signal(signal.SIGTERM)
     try:
         rest, _ = simulator.communicate(timeout=STOP_TIMEOUT_S)
