@@ -426,7 +426,8 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
     const auto detect_started = Clock::now();
     auto next = observe(*setup.detectors, scans, current, false);
     if (!next) return next.error();
-    detection_s += seconds_since(detect_started);
+    const double round_detection_s = seconds_since(detect_started);
+    detection_s += round_detection_s;
     std::set<int> scans_seen;
     for (const auto& o : next->rows) scans_seen.insert(o.scan);
     if (next->rows.size() < 30 || scans_seen.size() < 3) {
@@ -452,6 +453,7 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
                       {"reference_points", observed.rows.size()},
                       {"dev_mm", problem.dev_mm},
                       {"max_change_px", round > 1 ? json(change) : json(nullptr)},
+                      {"detection_s", round_detection_s},
                       {"termination", to_string(summary.termination)}});
     out.say("  round {}: {} reference points, DEV {:.4f} mm, {}{}", round, observed.rows.size(),
             problem.dev_mm, summary.brief_report(),

@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+#include <map>
 #include <numbers>
 
 #include "seamtrack/virtual/renderer.hpp"
@@ -203,6 +206,61 @@ TEST(ConeDetector, AScanWithoutThePlateSaysSo) {
   const ScanDetection d = detect_cones(*small, scan_pass(small, t, 300.0), t);
   EXPECT_FALSE(d.indexed);
   EXPECT_FALSE(d.message.empty());
+}
+
+}  // namespace
+}  // namespace seamtrack::cone_plate
+
+namespace seamtrack::cone_plate {
+namespace {
+
+// The re-detection of the calibration rounds: on the first detection's segmentation, with other
+// parameters, it must find what a fresh detection with those parameters finds.
+TEST(ConeDetector, ReMeasuringOnAnEarlierSegmentationMatchesAFreshDetection) {
+  const auto small = plate("cone-plate-small");
+  const model::Parameters t = truth();
+  const Scan scan = scan_pass(small, t, 0.0, 0, 0.2, NoiseModel::paper());
+  model::Parameters start = virtual_cell::virtual_head_datasheet();  // what round 1 starts from
+  model::set_user_frame_pose(start, Pose::Identity());
+  Segmentation segmentation;
+  const ScanDetection first = detect_cones(*small, scan, start, {}, &segmentation);
+  ASSERT_TRUE(first.indexed) << first.message;
+  EXPECT_FALSE(segmentation.surface.empty());
+  EXPECT_GT(segmentation.holes.size(), 400u);
+
+  // Refined parameters (here the truth): re-measured on the old segmentation vs detected afresh.
+  const ScanDetection again = redetect_cones(*small, scan, t, segmentation);
+  const ScanDetection fresh = detect_cones(*small, scan, t);
+  ASSERT_TRUE(again.indexed) << again.message;
+  EXPECT_EQ(again.count(Verdict::indexed), fresh.count(Verdict::indexed));
+  std::map<std::pair<int, int>, const DetectedHole*> by_index;
+  for (const DetectedHole& h : fresh.holes)
+    if (h.verdict == Verdict::indexed) by_index[{h.i, h.j}] = &h;
+  double worst_px = 0, worst_mm = 0, sum_sq_mm = 0;
+  int matched = 0;
+  for (const DetectedHole& h : again.holes) {
+    if (h.verdict != Verdict::indexed) continue;
+    const auto it = by_index.find({h.i, h.j});
+    if (it == by_index.end()) continue;
+    ++matched;
+    const double d = (h.centre_base - it->second->centre_base).norm();
+    worst_mm = std::max(worst_mm, d);
+    sum_sq_mm += d * d;
+    worst_px = std::max(worst_px, std::hypot(h.u_px - it->second->u_px, h.v_px - it->second->v_px));
+  }
+  const double rms_mm = std::sqrt(sum_sq_mm / std::max(matched, 1));
+  std::printf("re-measured %d cones: centre difference rms %.5f mm, worst %.5f mm (%.3f px)\n",
+              matched, rms_mm, worst_mm, worst_px);
+  EXPECT_GE(matched, fresh.count(Verdict::indexed) - 2);
+  // Measured 0.0064 mm from the datasheet's segmentation: a tenth of the observations' own
+  // scatter (0.08 mm), as rim points near the threshold fall on the other side.
+  EXPECT_LT(rms_mm, 0.01);
+  EXPECT_LT(worst_mm, 0.04);
+  // And the re-measured observations are as good as the fresh ones.
+  double sum = 0;
+  for (const DetectedHole& h : again.holes)
+    if (h.verdict == Verdict::indexed) sum += observation_error(t, h);
+  EXPECT_LT(sum / again.count(Verdict::indexed), 0.02);
 }
 
 }  // namespace

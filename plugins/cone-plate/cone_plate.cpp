@@ -1,7 +1,9 @@
 // cone-plate: the detector plugin of the cone-hole reference plate (cone_detector.hpp). One
 // feature per hole-like region of a scan: "cone-centre" for the indexed reference points,
 // "rejected-cone" for the others, with the reason in the message and as a measure.
+#include <list>
 #include <memory>
+#include <utility>
 
 #include "cone_detector.hpp"
 #include "seamtrack/sdk.hpp"
@@ -29,7 +31,33 @@ constexpr ParamSpec kParams[] = {
                   "largest distance of a centre from its grid node"),
     param::number("size_tolerance", "", kDefaults.size_tolerance, {0.01, 0.5},
                   "largest relative deviation of a fitted diameter from the plate file's"),
+    param::boolean("reuse_segmentation", true,
+                   "a scan seen before (re-detection with refined parameters) is re-measured on "
+                   "its earlier segmentation instead of segmented again (several times faster)"),
 };
+
+// A scan's identity for the segmentation cache: its sizes, every pose, and a sample of its
+// points. Re-detection passes the same scan again; another scan differs in its poses.
+std::uint64_t fingerprint(const Scan& scan) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  auto mix = [&h](const void* data, std::size_t size) {
+    const auto* bytes = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < size; ++i) h = (h ^ bytes[i]) * 0x100000001b3ULL;
+  };
+  const std::size_t profiles = scan.profiles.size();
+  mix(&profiles, sizeof profiles);
+  for (const TimedPose& pose : scan.poses) {
+    const std::int64_t t = pose.time.ns();
+    mix(&t, sizeof t);
+    mix(pose.pose.translation().data(), 3 * sizeof(double));
+  }
+  for (const Profile& profile : scan.profiles) {
+    const std::size_t n = profile.points.size();
+    mix(&n, sizeof n);
+    for (std::size_t k = 0; k < n; k += 64) mix(&profile.points[k], 2 * sizeof(double));
+  }
+  return h;
+}
 
 class ConePlateDetector final : public Detector {
  public:
@@ -40,7 +68,11 @@ class ConePlateDetector final : public Detector {
     auto max_rms = params.get_number("max_fit_rms_mm");
     auto grid = params.get_number("grid_tolerance");
     auto size = params.get_number("size_tolerance");
-    if (Status s = first_error(plate, threshold, min_points, max_rms, grid, size); !s) return s;
+    auto reuse = params.get_bool("reuse_segmentation");
+    if (Status s = first_error(plate, threshold, min_points, max_rms, grid, size, reuse); !s)
+      return s;
+    reuse_segmentation_ = *reuse;
+    segmentations_.clear();
     auto scene = world::load_scene(*plate);
     if (!scene) return scene.error();
     plate_ = std::dynamic_pointer_cast<const world::ConePlate>(*scene);
@@ -63,7 +95,7 @@ class ConePlateDetector final : public Detector {
       return make_error(ErrorCode::invalid_argument,
                         "the cone detector needs the scan's measurement-model parameters (for "
                         "the hand-eye and the inverse model)");
-    const cone_plate::ScanDetection found = detect_cones(*plate_, scan, *scan.parameters, options_);
+    const cone_plate::ScanDetection found = detect_or_redetect(scan);
     Detection detection;
     detection.message = found.message;
     for (const cone_plate::DetectedHole& hole : found.holes) {
@@ -98,8 +130,30 @@ class ConePlateDetector final : public Detector {
   }
 
  private:
+  // A scan seen before is re-measured on its segmentation (the most recent kScansKept kept).
+  cone_plate::ScanDetection detect_or_redetect(const Scan& scan) {
+    if (!reuse_segmentation_) return detect_cones(*plate_, scan, *scan.parameters, options_);
+    const std::uint64_t id = fingerprint(scan);
+    for (auto it = segmentations_.begin(); it != segmentations_.end(); ++it) {
+      if (it->first != id) continue;
+      segmentations_.splice(segmentations_.begin(), segmentations_, it);  // most recent first
+      return redetect_cones(*plate_, scan, *scan.parameters, it->second, options_);
+    }
+    cone_plate::Segmentation segmentation;
+    cone_plate::ScanDetection found =
+        detect_cones(*plate_, scan, *scan.parameters, options_, &segmentation);
+    if (found.indexed) {
+      segmentations_.emplace_front(id, std::move(segmentation));
+      if (segmentations_.size() > kScansKept) segmentations_.pop_back();
+    }
+    return found;
+  }
+
+  static constexpr std::size_t kScansKept = 32;
   std::shared_ptr<const world::ConePlate> plate_;
   DetectorOptions options_;
+  bool reuse_segmentation_ = true;
+  std::list<std::pair<std::uint64_t, cone_plate::Segmentation>> segmentations_;
 };
 
 }  // namespace

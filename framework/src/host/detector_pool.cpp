@@ -1,7 +1,6 @@
 #include "seamtrack/host/detector_pool.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <optional>
 #include <thread>
 
@@ -29,16 +28,17 @@ Result<DetectorPool> DetectorPool::create(DetectorInstance& first, const Compone
 
 std::vector<Result<Detection>> DetectorPool::detect_all(const std::vector<const Scan*>& scans) {
   std::vector<std::optional<Result<Detection>>> slots(scans.size());
-  std::atomic<std::size_t> next{0};
-  auto work = [&](DetectorInstance& detector) {
-    for (std::size_t i = next++; i < scans.size(); i = next++)
-      slots[i] = detector.detect(*scans[i]);
+  const std::size_t workers = std::min(extra_.size() + 1, std::max<std::size_t>(scans.size(), 1));
+  // Scan i always goes to worker i mod n, so that a detector which keeps something of a scan for
+  // the next call (a segmentation to re-measure) sees the same scans every time.
+  auto work = [&](DetectorInstance& detector, std::size_t w) {
+    for (std::size_t i = w; i < scans.size(); i += workers) slots[i] = detector.detect(*scans[i]);
   };
   {
     std::vector<std::jthread> threads;
-    const std::size_t helpers = std::min(extra_.size(), scans.empty() ? 0 : scans.size() - 1);
-    for (std::size_t w = 0; w < helpers; ++w) threads.emplace_back([&, w] { work(*extra_[w]); });
-    work(*first_);
+    for (std::size_t w = 1; w < workers; ++w)
+      threads.emplace_back([&, w] { work(*extra_[w - 1], w); });
+    work(*first_, 0);
   }  // joined
   std::vector<Result<Detection>> results;
   results.reserve(scans.size());

@@ -20,7 +20,8 @@ class DetectorPool {
                                      int workers);
 
   // detect(*scans[i]) for every i, spread over the workers; the results in the scans' order.
-  // The calling thread is one of the workers (with `first`).
+  // The calling thread is one of the workers (with `first`). Scan i goes to worker i mod n, every
+  // call: a detector that keeps per-scan state between calls sees the same scans.
   std::vector<Result<Detection>> detect_all(const std::vector<const Scan*>& scans);
 
   [[nodiscard]] int workers() const { return static_cast<int>(extra_.size()) + 1; }
