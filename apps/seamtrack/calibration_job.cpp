@@ -187,8 +187,8 @@ Result<CalibrationSettings> parse_calibration_settings(const YAML::Node& section
   for (const auto& item : section) {
     const auto key = item.first.as<std::string>();
     if (std::find(known.begin(), known.end(), key) == known.end())
-      problems.push_back(fmt::format("calibration.{}: unknown key (known: {})", key,
-                                     fmt::join(known, ", ")));
+      problems.push_back(
+          fmt::format("calibration.{}: unknown key (known: {})", key, fmt::join(known, ", ")));
   }
   try {
     if (section["detector"]) s.detector = section["detector"].as<std::string>();
@@ -356,6 +356,9 @@ Result<CalibrationSetup> prepare_calibration(CellSession& session,
     if (!pool) return pool.error();
     setup.detectors = std::make_shared<host::DetectorPool>(std::move(pool).value());
   }
+  if (!setup.detectors)
+    return make_error(ErrorCode::internal,
+                      fmt::format("detector `{}` has no manifest entry", detector->id()));
   setup.optimiser = optimiser;
   setup.plate = plate;
   setup.start = start;

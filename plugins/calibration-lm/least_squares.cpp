@@ -130,8 +130,8 @@ Units jacobi_units(const ConeCalibrationProblem& problem, const std::vector<Reje
                    const model::Parameters& at) {
   Units units;
   units.fill(1.0);
-  const auto in_use = static_cast<std::size_t>(std::count(rejected.begin(), rejected.end(),
-                                                           Rejection::none));
+  const auto in_use =
+      static_cast<std::size_t>(std::count(rejected.begin(), rejected.end(), Rejection::none));
   const std::size_t every = in_use >= 800 ? 8 : 1;  // small problems: every row
   std::vector<Rejection> sample = rejected;
   for (std::size_t i = 0, used = 0; i < sample.size(); ++i)

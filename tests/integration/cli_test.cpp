@@ -249,7 +249,8 @@ TEST(Cli, BenchHsesReportsRoundTripsAndTheClientsOverhead) {
 }
 
 TEST(Cli, BadWorldControllerSettingsAreReportedAtTheirKey) {
-  const fs::path dir = fs::temp_directory_path() / ("seamtrack-controller-" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("seamtrack-controller-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path file = dir / "bad-controller.yaml";
   std::ofstream(file) << "cell: c\nworld: {scene: cone-plate-small, controller: {protocol: kuka, "
