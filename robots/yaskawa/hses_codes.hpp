@@ -81,10 +81,10 @@ bool is_busy(std::uint16_t code) noexcept;
 // "status 0x1F, added status 0xA001 (instance error: ...)", or "status 0x08 (...)" without one.
 std::string describe_reply_status(std::uint8_t status, std::uint16_t added_status);
 
-// The SDK error category of a refusal: busy → unavailable; hold, servo, mode, remote (0x2000-0x3FFF) →
-// invalid_state; no such job, undefined position data (4040, 4130, B001, B005) → not_found;
-// command, instance, attribute, data and setting errors → invalid_argument; system and file errors
-// → io.
+// The SDK error category of a refusal: busy → unavailable; hold, servo, mode, remote
+// (0x2000-0x3FFF) → invalid_state; no such job, undefined position data (4040, 4130, B001, B005) →
+// not_found; command, instance, attribute, data and setting errors → invalid_argument; system and
+// file errors → io.
 ErrorCode error_code_for(std::uint8_t status, std::uint16_t added_status) noexcept;
 
 }  // namespace seamtrack::yaskawa
