@@ -73,3 +73,5 @@ add_subdirectory(world)
 add_subdirectory(virtual-cell)
 # The calibration history (SQLite) behind `seamtrack history`.
 add_subdirectory(calibration-history)
+# Hardware I/O for sensor plugins: CAN and the GPIO trigger line.
+add_subdirectory(io)
