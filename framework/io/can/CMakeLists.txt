@@ -1,6 +1,17 @@
-# seamtrack-can: CAN frames, the channel contract, and (issue 6) the SocketCAN and slcan backends and
-# the pcap capture.
-add_library(seamtrack-can INTERFACE)
+# seamtrack-can: CAN frames and the channel contract (can.hpp), the SocketCAN record codec and the
+# kernel's filter rules, the CAN_RAW opener and the fd channel, slcan (Lawicel ASCII) over a serial
+# port or pty, and the pcap capture. Static and position independent: sensor plugins link it in.
+add_library(seamtrack-can STATIC
+  src/can_codec.cpp)
 add_library(seamtrack::can ALIAS seamtrack-can)
-target_include_directories(seamtrack-can INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(seamtrack-can INTERFACE seamtrack::sdk)
+target_include_directories(seamtrack-can PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(seamtrack-can PUBLIC seamtrack::sdk)
+set_target_properties(seamtrack-can PROPERTIES CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON POSITION_INDEPENDENT_CODE ON)
+
+if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
+  add_executable(can_tests
+    tests/can_codec_test.cpp)
+  target_link_libraries(can_tests PRIVATE seamtrack-can GTest::gtest_main)
+  gtest_discover_tests(can_tests DISCOVERY_TIMEOUT 60)
+endif()
