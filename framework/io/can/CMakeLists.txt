@@ -3,7 +3,8 @@
 # port or pty, and the pcap capture. Static and position independent: sensor plugins link it in.
 add_library(seamtrack-can STATIC
   src/can_codec.cpp
-  src/socketcan.cpp)
+  src/socketcan.cpp
+  src/slcan.cpp)
 add_library(seamtrack::can ALIAS seamtrack-can)
 target_include_directories(seamtrack-can PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(seamtrack-can PUBLIC seamtrack::sdk)
@@ -13,7 +14,8 @@ set_target_properties(seamtrack-can PROPERTIES CXX_VISIBILITY_PRESET hidden
 if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
   add_executable(can_tests
     tests/can_codec_test.cpp
-    tests/socketcan_test.cpp)
+    tests/socketcan_test.cpp
+    tests/slcan_test.cpp)
   target_link_libraries(can_tests PRIVATE seamtrack-can GTest::gtest_main)
   gtest_discover_tests(can_tests DISCOVERY_TIMEOUT 60)
 endif()
