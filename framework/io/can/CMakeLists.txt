@@ -4,7 +4,8 @@
 add_library(seamtrack-can STATIC
   src/can_codec.cpp
   src/socketcan.cpp
-  src/slcan.cpp)
+  src/slcan.cpp
+  src/can_pcap.cpp)
 add_library(seamtrack::can ALIAS seamtrack-can)
 target_include_directories(seamtrack-can PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(seamtrack-can PUBLIC seamtrack::sdk)
@@ -15,7 +16,8 @@ if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
   add_executable(can_tests
     tests/can_codec_test.cpp
     tests/socketcan_test.cpp
-    tests/slcan_test.cpp)
+    tests/slcan_test.cpp
+    tests/can_pcap_test.cpp)
   target_link_libraries(can_tests PRIVATE seamtrack-can GTest::gtest_main)
   gtest_discover_tests(can_tests DISCOVERY_TIMEOUT 60)
 endif()
