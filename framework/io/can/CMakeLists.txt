@@ -19,5 +19,13 @@ if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
     tests/slcan_test.cpp
     tests/can_pcap_test.cpp)
   target_link_libraries(can_tests PRIVATE seamtrack-can GTest::gtest_main)
+  # python3-can is packaged for Debian's own interpreter: prefer /usr/bin/python3 to any other.
+  find_program(SEAMTRACK_SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(NOT SEAMTRACK_SYSTEM_PYTHON3)
+    set(SEAMTRACK_SYSTEM_PYTHON3 python3)
+  endif()
+  target_compile_definitions(can_tests PRIVATE
+    SEAMTRACK_CAN_PYTHON3="${SEAMTRACK_SYSTEM_PYTHON3}"
+    SEAMTRACK_CAN_SLCAN_PEER="${CMAKE_CURRENT_SOURCE_DIR}/tests/slcan_python_peer.py")
   gtest_discover_tests(can_tests DISCOVERY_TIMEOUT 60)
 endif()

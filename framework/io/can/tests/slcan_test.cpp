@@ -7,11 +7,14 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cstdio>
 #include <mutex>
 #include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include <fmt/format.h>
 
 #include "seamtrack/io/slcan.hpp"
 
@@ -371,6 +374,74 @@ TEST(SlcanChannel, ReportsAVanishedAdapterAsUnavailable) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::unavailable);
   EXPECT_NE(r.error().what().find("gone"), std::string::npos) << r.error().what();
+}
+
+// --- against python-can's slcan interface, an implementation of its own --------------------------
+
+// A frame as slcan_python_peer.py prints python-can's Message.
+std::string as_python_prints(const CanFrame& f) {
+  std::string data;
+  if (!f.remote)
+    for (const std::uint8_t b : f.payload()) data += fmt::format("{:02X}", b);
+  return fmt::format("id=0x{:X} ext={} rtr={} dlc={} data={}", f.id, int{f.extended}, int{f.remote},
+                     f.len, data);
+}
+
+TEST(SlcanAgainstPythonCan, BothDirectionsAndTheS7Divergence) {
+  const std::string python = SEAMTRACK_CAN_PYTHON3;
+  if (::system((python + " -c 'import can, serial' >/dev/null 2>&1").c_str()) != 0)
+    GTEST_SKIP() << python << " cannot import python-can (python3-can) and pyserial "
+                 << "(python3-serial); scripts/setup installs them";
+  FakeAdapter adapter;  // python-can is the host; we are the adapter on the pty master
+  const std::vector<CanFrame> to_python{frame(0x456, {0x11, 0x22, 0x33}),
+                                        frame(0x1FFFFFFF, {1, 2, 3, 4, 5, 6, 7, 8}, true),
+                                        frame(0x000, {}), frame(0x7FF, {0xA5})};
+  const std::string command =
+      fmt::format("timeout 20 {} {} {} 750000 {}", python, SEAMTRACK_CAN_SLCAN_PEER,
+                  adapter.slave_path(), to_python.size());
+  FILE* peer = ::popen(command.c_str(), "r");
+  ASSERT_NE(peer, nullptr);
+  std::vector<std::string> sent, received;
+  char buffer[512];
+  while (std::fgets(buffer, sizeof buffer, peer)) {
+    std::string line(buffer);
+    if (!line.empty() && line.back() == '\n') line.pop_back();
+    if (line == "ready") {
+      for (const CanFrame& f : to_python) adapter.write(*encode_slcan_frame(f));
+    } else if (line.rfind("sent ", 0) == 0) {
+      sent.push_back(line.substr(5));
+    } else if (line.rfind("recv ", 0) == 0) {
+      received.push_back(line.substr(5));
+    } else {
+      ADD_FAILURE() << "python-can peer: " << line;
+    }
+  }
+  const int status = ::pclose(peer);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "peer status " << status;
+
+  // What python-can wrote, decoded by us: the set-up, its six frames, and the C of shutdown().
+  std::vector<std::string> lines;
+  for (int i = 0; i < 100 && (lines = adapter.lines()).size() < sent.size() + 5; ++i)
+    std::this_thread::sleep_for(10ms);
+  ASSERT_EQ(lines.size(), sent.size() + 5) << ::testing::PrintToString(lines);
+  EXPECT_EQ(std::vector<std::string>(lines.begin(), lines.begin() + 4),
+            (std::vector<std::string>{"C", "S7", "O", "O"}));
+  EXPECT_EQ(lines.back(), "C");
+  // python-can 4.1 means 750 kbit/s by S7: the CANable table, not Lawicel's 800.
+  EXPECT_EQ(slcan_bitrate(lines[1][1], SlcanBitrateTable::canable), 750000u);
+  EXPECT_EQ(slcan_bitrate(lines[1][1], SlcanBitrateTable::lawicel), 800000u);
+  ASSERT_EQ(sent.size(), 6u);
+  for (std::size_t i = 0; i < sent.size(); ++i) {
+    auto m = decode_slcan_line(lines[4 + i]);
+    ASSERT_TRUE(m.ok()) << m.error().message;
+    EXPECT_EQ(as_python_prints(m->frame), sent[i]) << lines[4 + i];
+    // and our encoder writes the very line python-can wrote
+    EXPECT_EQ(*encode_slcan_frame(m->frame), lines[4 + i] + "\r");
+  }
+  // What we wrote, decoded by python-can.
+  ASSERT_EQ(received.size(), to_python.size());
+  for (std::size_t i = 0; i < to_python.size(); ++i)
+    EXPECT_EQ(received[i], as_python_prints(to_python[i]));
 }
 
 }  // namespace
