@@ -17,7 +17,8 @@ if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
     tests/can_codec_test.cpp
     tests/socketcan_test.cpp
     tests/slcan_test.cpp
-    tests/can_pcap_test.cpp)
+    tests/can_pcap_test.cpp
+    tests/can_fuzz_test.cpp)
   target_link_libraries(can_tests PRIVATE seamtrack-can GTest::gtest_main)
   # python3-can is packaged for Debian's own interpreter: prefer /usr/bin/python3 to any other.
   find_program(SEAMTRACK_SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

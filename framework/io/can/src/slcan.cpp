@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/socket.h>
 #include <termios.h>
 #include <time.h>
 #include <unistd.h>
@@ -113,6 +114,13 @@ Result<SlcanMessage> decode_frame(std::string_view line) {
     m.device_timestamp = *stamp;
   }
   return m;
+}
+
+// write(), without SIGPIPE when the fd is a socket whose peer is gone (EPIPE instead).
+ssize_t write_some(int fd, const void* data, std::size_t size) {
+  const ssize_t n = ::send(fd, data, size, MSG_NOSIGNAL);
+  if (n >= 0 || errno != ENOTSOCK) return n;
+  return ::write(fd, data, size);
 }
 
 speed_t speed_of(std::uint32_t baud) {
@@ -312,8 +320,8 @@ Result<std::unique_ptr<SlcanChannel>> SlcanChannel::adopt(int fd, SlcanOptions o
 
 SlcanChannel::~SlcanChannel() {
   if (fd_ < 0) return;
-  (void)::write(fd_, kSlcanClose.data(),
-                kSlcanClose.size());  // best effort: the bus is left closed
+  // Best effort: the bus is left closed.
+  (void)write_some(fd_, kSlcanClose.data(), kSlcanClose.size());
   ::close(fd_);
 }
 
@@ -329,13 +337,14 @@ Error SlcanChannel::failure(ErrorCode code, std::string_view what) const {
 Status SlcanChannel::write_all(std::string_view bytes) {
   const Timestamp deadline = Timestamp::now() + options_.send_timeout;
   while (!bytes.empty()) {
-    const ssize_t n = ::write(fd_, bytes.data(), bytes.size());
+    const ssize_t n = write_some(fd_, bytes.data(), bytes.size());
     if (n > 0) {
       bytes.remove_prefix(static_cast<std::size_t>(n));
       continue;
     }
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0 && errno == EIO) return failure(ErrorCode::unavailable, "the adapter is gone");
+    if (n < 0 && (errno == EIO || errno == EPIPE || errno == ECONNRESET))
+      return failure(ErrorCode::unavailable, "the adapter is gone");
     if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK)
       return failure(ErrorCode::io, "cannot write");
     const Duration left = deadline - Timestamp::now();
