@@ -29,4 +29,18 @@ if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
     SEAMTRACK_CAN_PYTHON3="${SEAMTRACK_SYSTEM_PYTHON3}"
     SEAMTRACK_CAN_SLCAN_PEER="${CMAKE_CURRENT_SOURCE_DIR}/tests/slcan_python_peer.py")
   gtest_discover_tests(can_tests DISCOVERY_TIMEOUT 60)
+
+  # Each public header compiles on its own (built with can_tests).
+  file(GLOB can_headers RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/include
+       ${CMAKE_CURRENT_SOURCE_DIR}/include/seamtrack/io/*.hpp)
+  set(can_header_sources)
+  foreach(header ${can_headers})
+    string(MAKE_C_IDENTIFIER ${header} stem)
+    set(source ${CMAKE_CURRENT_BINARY_DIR}/headers/${stem}.cpp)
+    file(WRITE ${source} "#include \"${header}\"\n#include \"${header}\"  // include guard\n")
+    list(APPEND can_header_sources ${source})
+  endforeach()
+  add_library(can_headers_compile_alone OBJECT ${can_header_sources})
+  target_link_libraries(can_headers_compile_alone PRIVATE seamtrack-can)
+  add_dependencies(can_tests can_headers_compile_alone)
 endif()
