@@ -5,7 +5,8 @@ add_library(seamtrack-can STATIC
   src/can_codec.cpp
   src/socketcan.cpp
   src/slcan.cpp
-  src/can_pcap.cpp)
+  src/can_pcap.cpp
+  src/fd_wait.cpp)
 add_library(seamtrack::can ALIAS seamtrack-can)
 target_include_directories(seamtrack-can PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(seamtrack-can PUBLIC seamtrack::sdk)

@@ -14,6 +14,8 @@
 
 #include <fmt/format.h>
 
+#include "fd_wait.hpp"
+
 #include "seamtrack/io/can_codec.hpp"
 
 namespace seamtrack::io {
@@ -330,8 +332,7 @@ std::string SlcanChannel::describe() const {
 }
 
 Error SlcanChannel::failure(ErrorCode code, std::string_view what) const {
-  return make_error(code, fmt::format("{}: {}", what, std::strerror(errno)),
-                    fmt::format("slcan {}", options_.device));
+  return make_error(code, fmt::format("{}: {}", what, std::strerror(errno)), who());
 }
 
 Status SlcanChannel::write_all(std::string_view bytes) {
@@ -347,17 +348,13 @@ Status SlcanChannel::write_all(std::string_view bytes) {
       return failure(ErrorCode::unavailable, "the adapter is gone");
     if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK)
       return failure(ErrorCode::io, "cannot write");
-    const Duration left = deadline - Timestamp::now();
-    if (left.count() <= 0)
+    auto ready = detail::wait_until(fd_, POLLOUT, deadline, who());
+    if (!ready) return std::move(ready).error();
+    if (!*ready)
       return make_error(ErrorCode::timeout,
                         fmt::format("the adapter took no more bytes for {} ms ({} left unsent)",
                                     options_.send_timeout.count(), bytes.size()),
-                        fmt::format("slcan {}", options_.device));
-    const timespec timeout{static_cast<time_t>(left.count() / 1'000'000'000),
-                           static_cast<long>(left.count() % 1'000'000'000)};
-    pollfd p{fd_, POLLOUT, 0};
-    if (::ppoll(&p, 1, &timeout, nullptr) < 0 && errno != EINTR)
-      return failure(ErrorCode::io, "cannot poll");
+                        who());
   }
   return {};
 }
@@ -372,32 +369,27 @@ Result<bool> SlcanChannel::fill(Timestamp deadline) {
       return true;
     }
     if (n == 0)
-      return make_error(ErrorCode::unavailable, "the adapter is gone (end of file)",
-                        fmt::format("slcan {}", options_.device));
+      return make_error(ErrorCode::unavailable, "the adapter is gone (end of file)", who());
     if (errno == EINTR) continue;
     // EIO: a tty whose other side is gone (USB adapter unplugged, pty master closed).
-    if (errno == EIO) return failure(ErrorCode::unavailable, "the adapter is gone");
+    if (errno == EIO || errno == ECONNRESET)
+      return failure(ErrorCode::unavailable, "the adapter is gone");
     if (errno != EAGAIN && errno != EWOULDBLOCK) return failure(ErrorCode::io, "cannot read");
-    const Duration left = deadline - Timestamp::now();
-    if (left.count() <= 0) return false;
-    const timespec timeout{static_cast<time_t>(left.count() / 1'000'000'000),
-                           static_cast<long>(left.count() % 1'000'000'000)};
-    pollfd p{fd_, POLLIN, 0};
-    const int rc = ::ppoll(&p, 1, &timeout, nullptr);
-    if (rc < 0 && errno != EINTR) return failure(ErrorCode::io, "cannot poll");
+    auto ready = detail::wait_until(fd_, POLLIN, deadline, who());
+    if (!ready) return std::move(ready).error();
+    if (!*ready) return false;
   }
 }
 
 Status SlcanChannel::send(const CanFrame& frame) {
-  const std::string who = fmt::format("slcan {}", options_.device);
   if (frame.fd && !options_.fd_frames)
     return make_error(ErrorCode::invalid_argument,
                       fmt::format("cannot send an FD frame (id 0x{:X}, len {}): fd_frames is off "
                                   "(only adapters with the d/b extension carry CAN FD)",
                                   frame.id, frame.len),
-                      who);
+                      who());
   auto line = encode_slcan_frame(frame);
-  if (!line) return std::move(line).error().with_source(who);
+  if (!line) return std::move(line).error().with_source(who());
   if (Status s = write_all(*line); !s) return s;
   ++counters_.sent;
   return {};
@@ -442,7 +434,6 @@ Result<std::optional<ReceivedCanFrame>> SlcanChannel::receive(Timestamp deadline
 }
 
 Status SlcanChannel::command(std::string_view command, bool bel_is_ok) {
-  const std::string who = fmt::format("slcan {}", options_.device);
   const std::string_view shown = command.substr(0, command.find('\r'));
   if (Status s = write_all(command); !s) return s;
   if (!options_.check_replies) return {};
@@ -453,7 +444,7 @@ Status SlcanChannel::command(std::string_view command, bool bel_is_ok) {
       if (token->kind == Kind::bel) {
         if (bel_is_ok) return {};
         return make_error(ErrorCode::unavailable,
-                          fmt::format("the adapter refused `{}` (answered BEL)", shown), who);
+                          fmt::format("the adapter refused `{}` (answered BEL)", shown), who());
       }
       if (token->kind == Kind::line && token->line.empty()) return {};
       ++counters_.filtered;  // a frame or report before the bus is open: not ours yet
@@ -466,7 +457,7 @@ Status SlcanChannel::command(std::string_view command, bool bel_is_ok) {
                                     "serial_baud {}? (check_replies off for adapters that do not "
                                     "answer)",
                                     shown, options_.reply_timeout.count(), options_.serial_baud),
-                        who);
+                        who());
   }
 }
 

@@ -17,6 +17,8 @@
 
 #include <fmt/format.h>
 
+#include "fd_wait.hpp"
+
 namespace seamtrack::io {
 namespace {
 
@@ -30,26 +32,6 @@ std::int64_t realtime_ns() {
   timespec t{};
   ::clock_gettime(CLOCK_REALTIME, &t);
   return ns_of(t);
-}
-
-// Waits until `fd` polls `events` or `deadline` passes: true when ready, false on timeout.
-Result<bool> wait_for(int fd, short events, Timestamp deadline, const std::string& who) {
-  for (;;) {
-    const Duration left = deadline - Timestamp::now();
-    if (left.count() <= 0) return false;
-    const timespec timeout{static_cast<time_t>(left.count() / 1'000'000'000),
-                           static_cast<long>(left.count() % 1'000'000'000)};
-    pollfd p{fd, events, 0};
-    const int rc = ::ppoll(&p, 1, &timeout, nullptr);
-    if (rc > 0) {
-      if (p.revents & POLLNVAL)
-        return make_error(ErrorCode::io, fmt::format("{}: fd {} is not open", who, fd));
-      return true;  // readable, writable, hung up or failed: the next call tells which
-    }
-    if (rc < 0 && errno != EINTR)
-      return make_error(ErrorCode::io,
-                        fmt::format("{}: cannot poll: {}", who, std::strerror(errno)));
-  }
 }
 
 bool hung_up(int fd) {
@@ -137,7 +119,7 @@ Status FdCanChannel::send(const CanFrame& frame) {
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
         continue;
       case EAGAIN: {
-        auto ready = wait_for(fd_, POLLOUT, deadline, options_.description);
+        auto ready = detail::wait_until(fd_, POLLOUT, deadline, options_.description);
         if (!ready) return std::move(ready).error();
         if (!*ready)
           return make_error(ErrorCode::timeout,
@@ -173,7 +155,7 @@ Result<std::optional<ReceivedCanFrame>> FdCanChannel::receive(Timestamp deadline
       if (errno == ECONNRESET)
         return failure(ErrorCode::unavailable, "cannot receive: the peer has closed its end");
       if (errno != EAGAIN && errno != EWOULDBLOCK) return failure(ErrorCode::io, "cannot receive");
-      auto ready = wait_for(fd_, POLLIN, deadline, options_.description);
+      auto ready = detail::wait_until(fd_, POLLIN, deadline, options_.description);
       if (!ready) return std::move(ready).error();
       if (!*ready) return Received();
       continue;

@@ -154,6 +154,7 @@ class SlcanChannel final : public CanChannel {
   // Reads what is there into the assembler, waiting until `deadline`: false on timeout.
   Result<bool> fill(Timestamp deadline);
   Error failure(ErrorCode code, std::string_view what) const;
+  [[nodiscard]] std::string who() const { return "slcan " + options_.device; }
 
   int fd_ = -1;
   SlcanOptions options_;
