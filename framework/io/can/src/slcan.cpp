@@ -1,6 +1,7 @@
 #include "seamtrack/io/slcan.hpp"
 
 #include <fcntl.h>
+#include <linux/can/error.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <termios.h>
@@ -114,6 +115,117 @@ Result<SlcanMessage> decode_frame(std::string_view line) {
                                   "timestamp",
                                   rest.size()));
     m.device_timestamp = *stamp;
+  }
+  return m;
+}
+
+CanFrame error_frame(std::uint32_t classes) {
+  CanFrame f;
+  f.error = true;
+  f.id = classes;
+  f.len = CAN_ERR_DLC;
+  return f;
+}
+
+// `e<n><codes>` (the Linux driver's error report): each code a protocol or controller error.
+Result<SlcanMessage> decode_bus_error(std::string_view line) {
+  if (line.size() < 2 || line[1] < '0' || line[1] > '9' ||
+      line.size() != 2 + static_cast<std::size_t>(line[1] - '0'))
+    return bad_line(line, "an error report is e, a count digit and that many codes");
+  SlcanMessage m;
+  m.kind = SlcanMessage::Kind::bus_error;
+  m.text = std::string(line.substr(1));
+  m.frame = error_frame(0);
+  CanFrame& f = m.frame;
+  for (const char code : line.substr(2)) {
+    switch (code) {
+      case 'a':
+        f.id |= CAN_ERR_ACK;
+        break;
+      case 'b':
+        f.id |= CAN_ERR_PROT;
+        f.data[2] |= CAN_ERR_PROT_BIT0;
+        break;
+      case 'B':
+        f.id |= CAN_ERR_PROT;
+        f.data[2] |= CAN_ERR_PROT_BIT1;
+        break;
+      case 'c':
+        f.id |= CAN_ERR_PROT;
+        f.data[3] = CAN_ERR_PROT_LOC_CRC_SEQ;
+        break;
+      case 'f':
+        f.id |= CAN_ERR_PROT;
+        f.data[2] |= CAN_ERR_PROT_FORM;
+        break;
+      case 's':
+        f.id |= CAN_ERR_PROT;
+        f.data[2] |= CAN_ERR_PROT_STUFF;
+        break;
+      case 'o':
+        f.id |= CAN_ERR_CRTL;
+        f.data[1] |= CAN_ERR_CRTL_RX_OVERFLOW;
+        break;
+      case 'O':
+        f.id |= CAN_ERR_CRTL;
+        f.data[1] |= CAN_ERR_CRTL_TX_OVERFLOW;
+        break;
+      default:
+        return bad_line(line, fmt::format("`{}` is not an error code (a b B c f s o O)", code));
+    }
+  }
+  return m;
+}
+
+// `s<a|w|p|b>[<rx errors, 3 digits><tx errors, 3 digits>]` (the Linux driver's state report).
+Result<SlcanMessage> decode_bus_state(std::string_view line) {
+  if (line.size() < 2 || std::string_view("awpb").find(line[1]) == std::string_view::npos)
+    return bad_line(line, "a state report is s and one of a, w, p, b");
+  SlcanMessage m;
+  m.kind = SlcanMessage::Kind::bus_state;
+  m.text = std::string(line.substr(1));
+  std::optional<std::uint32_t> rx, tx;
+  if (line.size() == 8) {
+    auto decimal = [](std::string_view d) -> std::optional<std::uint32_t> {
+      std::uint32_t v = 0;
+      for (const char c : d) {
+        if (c < '0' || c > '9') return std::nullopt;
+        v = v * 10 + static_cast<std::uint32_t>(c - '0');
+      }
+      return v;
+    };
+    rx = decimal(line.substr(2, 3));
+    tx = decimal(line.substr(5, 3));
+    if (!rx || !tx || *rx > 255 || *tx > 255)
+      return bad_line(line, "the error counters are two 3-digit decimals up to 255");
+  } else if (line.size() != 2) {
+    return bad_line(line, "a state report is s<state> or s<state><rx 3 digits><tx 3 digits>");
+  }
+  m.frame = error_frame(0);
+  CanFrame& f = m.frame;
+  const bool tx_side = !rx || *tx >= *rx;
+  const bool rx_side = !rx || *rx >= *tx;
+  switch (line[1]) {
+    case 'a':
+      f.id |= CAN_ERR_CRTL;
+      f.data[1] = CAN_ERR_CRTL_ACTIVE;
+      break;
+    case 'w':
+      f.id |= CAN_ERR_CRTL;
+      f.data[1] = (tx_side ? CAN_ERR_CRTL_TX_WARNING : 0) | (rx_side ? CAN_ERR_CRTL_RX_WARNING : 0);
+      break;
+    case 'p':
+      f.id |= CAN_ERR_CRTL;
+      f.data[1] = (tx_side ? CAN_ERR_CRTL_TX_PASSIVE : 0) | (rx_side ? CAN_ERR_CRTL_RX_PASSIVE : 0);
+      break;
+    default:
+      f.id |= CAN_ERR_BUSOFF;
+      break;
+  }
+  if (rx) {  // the counters, as can_change_state() reports them
+    f.id |= CAN_ERR_CNT;
+    f.data[6] = static_cast<std::uint8_t>(*tx);
+    f.data[7] = static_cast<std::uint8_t>(*rx);
   }
   return m;
 }
@@ -234,13 +346,9 @@ Result<SlcanMessage> decode_slcan_line(std::string_view line) {
       m.kind = Kind::serial_number;
       return m;
     case 'e':
-      m.kind = Kind::bus_error;
-      return m;
+      return decode_bus_error(line);
     case 's':
-      if (line.size() < 2 || std::string_view("awpb").find(line[1]) == std::string_view::npos)
-        return bad_line(line, "a state report is s and one of a, w, p, b");
-      m.kind = Kind::bus_state;
-      return m;
+      return decode_bus_state(line);
     default:
       return bad_line(line, "not an slcan PDU (t, T, r, R, d, D, b, B, z, Z, F, V, N, e, s)");
   }
@@ -413,7 +521,16 @@ Result<std::optional<ReceivedCanFrame>> SlcanChannel::receive(Timestamp deadline
         continue;
       }
       switch (message->kind) {
+        case SlcanMessage::Kind::bus_error:
+        case SlcanMessage::Kind::bus_state:
+          ++slcan_counters_.status_reports;
+          [[fallthrough]];
         case SlcanMessage::Kind::frame:
+          if (!passes(options_.filters, options_.error_mask, message->frame) ||
+              (message->frame.fd && !options_.fd_frames)) {
+            ++counters_.filtered;
+            break;
+          }
           ++counters_.received;
           return Received(ReceivedCanFrame{message->frame, last_read_});
         case SlcanMessage::Kind::ok:

@@ -2,6 +2,8 @@
 // shared/reference/io.md §1b), the line assembler against garbage and partial reads, and
 // SlcanChannel end to end over a pty against a small fake adapter on the master side.
 #include <fcntl.h>
+#include <linux/can.h>
+#include <linux/can/error.h>
 #include <poll.h>
 #include <stdlib.h>
 #include <unistd.h>
@@ -16,6 +18,7 @@
 
 #include <fmt/format.h>
 
+#include "seamtrack/io/can_codec.hpp"
 #include "seamtrack/io/slcan.hpp"
 
 namespace seamtrack::io {
@@ -152,6 +155,35 @@ TEST(SlcanCodec, RefusesMalformedLinesByRule) {
   auto m = decode_slcan_line(std::string("t12\x01\xff", 5));
   ASSERT_FALSE(m.ok());
   EXPECT_NE(m.error().message.find("\\x01\\xFF"), std::string::npos) << m.error().message;
+}
+
+TEST(SlcanCodec, ErrorAndStateReportsAreErrorFramesAsTheLinuxDriverMakesThem) {
+  auto m = decode_slcan_line("e1a");  // ACK error
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  EXPECT_TRUE(m->frame.error);
+  EXPECT_EQ(m->frame.id, CAN_ERR_ACK);
+  EXPECT_EQ(m->frame.len, CAN_ERR_DLC);
+  m = decode_slcan_line("e3bcO");
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  EXPECT_EQ(m->frame.id, CAN_ERR_PROT | CAN_ERR_CRTL);
+  EXPECT_EQ(m->frame.data[2], CAN_ERR_PROT_BIT0);
+  EXPECT_EQ(m->frame.data[3], CAN_ERR_PROT_LOC_CRC_SEQ);
+  EXPECT_EQ(m->frame.data[1], CAN_ERR_CRTL_TX_OVERFLOW);
+  m = decode_slcan_line("sp130033");  // error passive, rx 130, tx 33
+  ASSERT_TRUE(m.ok()) << m.error().message;
+  EXPECT_EQ(m->frame.id, CAN_ERR_CRTL | CAN_ERR_CNT);
+  EXPECT_EQ(m->frame.data[1], CAN_ERR_CRTL_RX_PASSIVE);
+  EXPECT_EQ(m->frame.data[6], 33);
+  EXPECT_EQ(m->frame.data[7], 130);
+  m = decode_slcan_line("sb");
+  ASSERT_TRUE(m.ok());
+  EXPECT_EQ(m->frame.id, CAN_ERR_BUSOFF);
+  m = decode_slcan_line("sa");
+  ASSERT_TRUE(m.ok());
+  EXPECT_EQ(m->frame.data[1], CAN_ERR_CRTL_ACTIVE);
+  EXPECT_TRUE(validate(m->frame).ok());
+  for (const char* bad : {"e", "e2a", "e1x", "sw12", "sw999000"})
+    EXPECT_FALSE(decode_slcan_line(bad).ok()) << bad;
 }
 
 std::vector<SlcanLineAssembler::Token> drain(SlcanLineAssembler& a) {
@@ -329,6 +361,30 @@ TEST(SlcanChannel, OpensSendsAndReceivesOverAPty) {
   ASSERT_EQ(lines.size(), 5u);
   EXPECT_EQ(lines[3], "t1233112233");
   EXPECT_EQ(lines[4], "T18FF12342DEAD");
+}
+
+TEST(SlcanChannel, FiltersAndErrorMaskWorkAsOnACanRawSocket) {
+  FakeAdapter adapter;
+  SlcanOptions o = options_for(adapter);
+  o.filters = {CanFilter::standard(0x721)};
+  o.error_mask = CAN_ERR_BUSOFF;
+  auto opened = open_slcan(o);
+  ASSERT_TRUE(opened.ok()) << opened.error().what();
+  adapter.write("t1230\re1a\rt72110F\rsb\rd7219" + std::string(24, '0') + "\r");
+  std::vector<CanFrame> got;
+  for (;;) {
+    auto r = (*opened)->receive(Timestamp::now() + 100ms);
+    ASSERT_TRUE(r.ok()) << r.error().what();
+    if (!r->has_value()) break;
+    got.push_back((*r)->frame);
+  }
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[0], frame(0x721, {0x0F}));
+  EXPECT_TRUE(got[1].error);
+  EXPECT_EQ(got[1].id, CAN_ERR_BUSOFF);
+  // 0x123 (no filter), the ACK error (not in the mask), the FD frame (fd_frames off).
+  EXPECT_EQ((*opened)->counters().filtered, 3u);
+  EXPECT_EQ((*opened)->slcan_counters().status_reports, 2u);
 }
 
 TEST(SlcanChannel, OpenerNamesTheRefusedCommand) {

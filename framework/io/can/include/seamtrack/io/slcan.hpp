@@ -19,9 +19,11 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "seamtrack/error.hpp"
 #include "seamtrack/io/can.hpp"
+#include "seamtrack/io/can_codec.hpp"
 
 namespace seamtrack::io {
 
@@ -62,15 +64,20 @@ struct SlcanMessage {
     status_flags,   // Fxx
     version,        // Vhhss, vxxxx
     serial_number,  // Nxxxx
-    bus_error,      // e<len><codes> (Linux slcan driver)
-    bus_state,      // s<a|w|p|b><rx><tx> (Linux slcan driver)
+    bus_error,      // e<n><codes> (Linux slcan driver): `frame` is the error frame
+    bus_state,      // s<a|w|p|b>[<rx><tx>] (Linux slcan driver): `frame` is the error frame
   };
   Kind kind = Kind::ok;
-  CanFrame frame;                                 // for Kind::frame
+  CanFrame frame;  // for frame, bus_error and bus_state
+
   std::optional<std::uint32_t> device_timestamp;  // as sent: Z1 ms 0..59999, or a Z2 8-digit value
   std::string text;                               // the rest of the line for the other kinds
 };
 
+// Error and state reports become CAN error frames as the Linux driver makes them: e codes a (ACK),
+// b/B (bit 0/1), c (CRC), f (form), s (stuff) -> CAN_ERR_ACK / CAN_ERR_PROT with data[2..3],
+// o/O (RX/TX overrun) -> CAN_ERR_CRTL; s states a/w/p (active, warning, passive) -> CAN_ERR_CRTL
+// with data[1], b -> CAN_ERR_BUSOFF; decimal rx/tx counters -> CAN_ERR_CNT, data[6] tx, data[7] rx.
 // Decodes one line without its terminator. Anything that is not a well-formed PDU is an error
 // naming the line and the rule (an id out of range, a DLC over 8, a data length that disagrees with
 // the DLC, non-hex digits, trailing characters, an unknown command letter).
@@ -109,8 +116,12 @@ struct SlcanOptions {
   SlcanBitrateTable table = SlcanBitrateTable::lawicel;
   std::uint32_t serial_baud = 115200;  // the serial line; USB CDC adapters and ptys ignore it
   bool listen_only = false;            // open with L: receive only, no ACKs on the bus
-  bool fd_frames = false;              // allow sending FD frames (adapters with the d/b extension)
-  bool check_replies = true;           // wait for CR (or BEL) after each set-up command
+  bool fd_frames = false;  // send and receive FD frames (adapters with the d/b extension)
+  // What receive() delivers, with a CAN_RAW socket's rules and defaults (can_codec.hpp): every
+  // data frame, and error frames (from e/s reports) only for the classes in error_mask.
+  std::vector<CanFilter> filters{CanFilter{}};
+  std::uint32_t error_mask = 0;
+  bool check_replies = true;  // wait for CR (or BEL) after each set-up command
   std::chrono::milliseconds reply_timeout{500};
   std::chrono::milliseconds send_timeout{100};
 
@@ -122,7 +133,7 @@ struct SlcanCounters {
   std::uint64_t ok_replies = 0;      // CR alone
   std::uint64_t transmit_acks = 0;   // z/Z
   std::uint64_t error_replies = 0;   // BEL: the adapter refused a command or a frame
-  std::uint64_t status_reports = 0;  // F, V, N, e, s lines
+  std::uint64_t status_reports = 0;  // F, V, N, e, s lines (e and s also as error frames)
 };
 
 // A CanChannel speaking slcan on a byte-stream fd it owns (a serial port, a pty, a socket). Frames
