@@ -44,4 +44,13 @@ if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
   add_library(can_headers_compile_alone OBJECT ${can_header_sources})
   target_link_libraries(can_headers_compile_alone PRIVATE seamtrack-can)
   add_dependencies(can_tests can_headers_compile_alone)
+
+  # Optional: the real kernel as the oracle of the filter rules, in a QEMU guest (label qemu;
+  # skipped unless qemu-system-x86, busybox-static and the kernel package are there, see README).
+  add_executable(can_kernel_oracle tests/qemu/kernel_oracle.cpp)
+  target_link_libraries(can_kernel_oracle PRIVATE seamtrack-can)
+  add_test(NAME can.kernel_oracle
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/qemu/run_kernel_oracle.sh
+                   $<TARGET_FILE:can_kernel_oracle> ${PROJECT_BINARY_DIR}/qemu-kernel)
+  set_tests_properties(can.kernel_oracle PROPERTIES LABELS qemu SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
