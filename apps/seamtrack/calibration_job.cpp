@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <map>
 #include <set>
 #include <tuple>
@@ -25,6 +26,14 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// CPU seconds of the whole process so far (every thread): beside the wall time, a measure of the
+// work that a busy machine does not inflate.
+double process_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
 }  // namespace
@@ -418,6 +427,7 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
 
   // Detect, solve, re-detect with the refined parameters, until the observations settle.
   const auto processing_started = Clock::now();
+  const double processing_cpu_started = process_cpu_s();
   ConeCalibrationProblem problem =
       calibration_problem(setup, settings, session.world ? session.world->seed() : 1);
   model::Parameters current = start;
@@ -445,6 +455,10 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
     const auto [change, unmatched] = observation_change(observed.rows, next->rows);
     observed = std::move(*next);
     problem.observations = observed.rows;
+    // Each round after the first starts from the last one's solution; the covariance is left
+    // for the final solve below.
+    if (round > 1) problem.initial = current;
+    problem.analyse = false;
     const auto solve_started = Clock::now();
     problem.warnings.clear();
     auto solved = optimiser->optimise(problem);
@@ -477,16 +491,25 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
       if (!defective.contains({o.hole_i, o.hole_j})) kept.push_back(o);
     for (const auto& [hole, text] : defective) defective_text.push_back(text);
     problem.observations = std::move(kept);
+    out.say("  {} cone{} deviating the same way in every scan left out", defective.size(),
+            defective.size() == 1 ? "" : "s");
+  }
+  // The final solve, from the last solution (a step or two), with the covariance and the
+  // observability warnings.
+  {
+    problem.initial = current;
+    problem.analyse = true;
     problem.warnings.clear();
     const auto solve_started = Clock::now();
     auto solved = optimiser->optimise(problem);
     if (!solved) return solved.error();
     solve_s += seconds_since(solve_started);
     summary = *solved;
-    out.say("  {} cone{} deviating the same way in every scan left out; DEV {:.4f} mm",
-            defective.size(), defective.size() == 1 ? "" : "s", problem.dev_mm);
+    current = problem.solution;
+    out.say("  final solve: DEV {:.4f} mm, {}", problem.dev_mm, summary.brief_report());
   }
   const double processing_s = seconds_since(processing_started);
+  const double processing_cpu_s = process_cpu_s() - processing_cpu_started;
 
   // Results.
   std::vector<Eigen::Vector3d> used;
@@ -529,6 +552,7 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
   result["rejected_points"] = rejected_text;
   result["poses"] = 15;
   result["processing_s"] = processing_s;
+  result["processing_cpu_s"] = processing_cpu_s;
   result["detection_s"] = detection_s;
   result["solve_s"] = solve_s;
   result["scan_s"] = scan_s;

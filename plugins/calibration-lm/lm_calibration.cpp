@@ -88,8 +88,8 @@ Passes solve_with_outlier_rule(const ConeCalibrationProblem& problem,
                                const CalibrationOptions& options) {
   Passes passes;
   passes.rejected.assign(problem.observations.size(), Rejection::none);
-  passes.solution = problem.start;
-  const Units units = jacobi_units(problem, passes.rejected, problem.start);
+  passes.solution = search_start(problem);
+  const Units units = jacobi_units(problem, passes.rejected, passes.solution);
   bool has_priors = false;
   for (std::size_t i = 0; i < model::kParamCount; ++i)
     has_priors = has_priors || (!problem.fixed[i] && problem.prior_sigma[i] > 0);
@@ -169,17 +169,22 @@ Result<Summary> solve(ConeCalibrationProblem& problem, const CalibrationOptions&
   problem.evaluations = passes.evaluations;
 
   const auto analysis_started = std::chrono::steady_clock::now();
-  const double variance =
-      residual_variance(passes.residuals, passes.rejected, passes.last_problem->free().size());
-  Observability observability = analyse(*passes.last_problem, variance,
-                                        {.max_correlation = options.max_correlation,
-                                         .min_singular_value = options.min_singular_value,
-                                         .threads = options.threads});
-  problem.covariance = std::move(observability.covariance);
-  problem.singular_values = std::move(observability.singular_values);
-  problem.weakest_direction = std::move(observability.weakest_direction);
-  for (std::string& warning : observability.warnings)
-    problem.warnings.push_back(std::move(warning));
+  problem.covariance.clear();
+  problem.singular_values.clear();
+  problem.weakest_direction.clear();
+  if (problem.analyse) {
+    const double variance =
+        residual_variance(passes.residuals, passes.rejected, passes.last_problem->free().size());
+    Observability observability = analyse(*passes.last_problem, variance,
+                                          {.max_correlation = options.max_correlation,
+                                           .min_singular_value = options.min_singular_value,
+                                           .threads = options.threads});
+    problem.covariance = std::move(observability.covariance);
+    problem.singular_values = std::move(observability.singular_values);
+    problem.weakest_direction = std::move(observability.weakest_direction);
+    for (std::string& warning : observability.warnings)
+      problem.warnings.push_back(std::move(warning));
+  }
   if (auto warning = pose_diversity_warning(problem.observations, passes.rejected))
     problem.warnings.push_back(std::move(*warning));
   const double analysis_seconds =
@@ -193,10 +198,12 @@ Result<Summary> solve(ConeCalibrationProblem& problem, const CalibrationOptions&
                                                   : fmt::format("{:.1e}", problem.dev_mm);
   std::string verdict = fmt::format("DEV {} mm {} the {:.3f} mm threshold", dev,
                                     below ? "below" : "above", problem.dev_threshold_mm);
-  const std::string details = fmt::format(
-      "{} solve{}, {} of {} observations rejected as outliers, observability {:.2f} s; {}",
-      passes.solves, passes.solves == 1 ? "" : "s", passes.outliers, problem.observations.size(),
-      analysis_seconds, passes.last.BriefReport());
+  const std::string details =
+      fmt::format("{} solve{}, {} of {} observations rejected as outliers, {}; {}", passes.solves,
+                  passes.solves == 1 ? "" : "s", passes.outliers, problem.observations.size(),
+                  problem.analyse ? fmt::format("observability {:.2f} s", analysis_seconds)
+                                  : std::string("observability not analysed"),
+                  passes.last.BriefReport());
   Summary summary;
   if (solver_converged && below) {
     summary.termination = Termination::converged;

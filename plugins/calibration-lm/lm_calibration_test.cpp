@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 
 #include <fmt/format.h>
@@ -169,6 +170,36 @@ TEST(Solve, ScatteredReferencePointsGiveTheirScatterAsDevAndConverge) {
   EXPECT_GT(s.problem.dev_mm, 0.02);
   EXPECT_LT(s.problem.dev_mm, 0.04);
   EXPECT_LT(prediction_error(s.problem.solution, s.problem.observations).mean_mm, 0.01);
+}
+
+// A re-detection round: it starts from the last round's solution (a step or two instead of the
+// whole way from the datasheet), and skips the covariance, which only the final solve needs.
+TEST(Solve, StartsFromTheInitialPointAndSkipsTheAnalysisWhenAsked) {
+  const Solved& first = scattered_solved();
+  ConeCalibrationProblem again = make_problem(first.problem.observations);
+  again.initial = first.problem.solution;
+  (*again.initial)[du_mm] +=
+      1.0;  // a fixed parameter keeps its start value, whatever `initial` says
+  again.analyse = false;
+  const Result<Summary> summary = solve(again, test_options());
+  ASSERT_TRUE(summary.ok()) << summary.error().message;
+  print("warm start, no analysis", again, *summary);
+  EXPECT_EQ(summary->termination, Termination::converged) << summary->message;
+  EXPECT_LE(summary->iterations, 2);
+  EXPECT_LT(summary->iterations, first.summary.iterations);
+  EXPECT_NEAR(again.dev_mm, first.problem.dev_mm, 1e-6);
+  EXPECT_EQ(again.solution[du_mm], again.start[du_mm]);
+  EXPECT_TRUE(again.covariance.empty());
+  EXPECT_TRUE(again.singular_values.empty());
+  EXPECT_NE(summary->message.find("observability not analysed"), std::string::npos);
+  EXPECT_FALSE(first.problem.covariance.empty());
+
+  again.initial = first.problem.solution;
+  (*again.initial)[f_mm] = std::numeric_limits<double>::quiet_NaN();
+  const Status refused = validate(again);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("initial.f_mm is nan"), std::string::npos)
+      << refused.error().message;
 }
 
 TEST(Solve, CovarianceIsSymmetricFiniteAndZeroForFixedParameters) {

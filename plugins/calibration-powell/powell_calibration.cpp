@@ -199,9 +199,9 @@ Result<Summary> solve(ConeCalibrationProblem& problem, const CalibrationOptions&
   std::mt19937_64 rng(problem.seed);
   std::vector<Rejection> rejected(n, Rejection::none);
   Summary summary;
-  summary.initial_cost = mean_deviation_mm(problem.start, problem.observations);
+  summary.initial_cost = mean_deviation_mm(search_start(problem), problem.observations);
 
-  Search search = multi_start(problem, rejected, problem.start, options, rng);
+  Search search = multi_start(problem, rejected, search_start(problem), options, rng);
   int runs = search.runs, iterations = search.iterations, evaluations = search.evaluations;
   std::size_t outliers = 0;
   if (search.converged && problem.outlier_sigmas > 0) {

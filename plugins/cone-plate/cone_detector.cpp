@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <optional>
 
@@ -38,6 +39,8 @@ struct PointGrid {
   std::vector<PointRef> refs;             // per point: where in the scan it came from
   std::vector<int> cell;                  // rows x cols: index into points, or kNoPoint
   std::vector<std::pair<int, int>> span;  // per row: first and last column with a point
+  std::vector<int> column;                // per profile point, row after row: its column
+  std::vector<std::size_t> row_start;     // per row: its first entry in `column`
   [[nodiscard]] int at(int r, int c) const { return cell[std::size_t(r) * std::size_t(cols) + c]; }
 };
 
@@ -46,45 +49,61 @@ int column_of(double u) {
   return u > -0.5 ? static_cast<int>(u + 0.5) : -1;
 }
 
-// Fills `g` (its buffers are reused from call to call: a scan is some 30 MB of points, and fresh
-// memory costs a page fault per 4 kB).
-void base_points(const Scan& scan, const model::Parameters& p, PointGrid& g) {
-  const model::Triangulator model(p);
-  const Pose hand_eye = model::hand_eye_pose(p);
+// Sizes `g` for the scan, empty (its buffers are reused from call to call: a scan is some 30 MB of
+// points, and fresh memory costs a page fault per 4 kB), with every point's column and each row's
+// span: the first and last column the laser line reaches.
+void prepare_grid(const Scan& scan, PointGrid& g) {
   g.points.clear();
   g.refs.clear();
+  g.column.clear();
+  g.row_start.clear();
   g.cols = 0;
   g.rows = static_cast<int>(scan.profiles.size());
-  std::size_t total = 0;
-  for (const Profile& profile : scan.profiles) {
-    total += profile.points.size();
-    for (const ProfilePoint& point : profile.points)
-      g.cols = std::max(g.cols, column_of(point.u) + 1);
-  }
-  g.points.reserve(total);
-  g.refs.reserve(total);
-  g.cell.assign(std::size_t(g.rows) * std::size_t(g.cols), kNoPoint);
-  g.span.assign(std::size_t(g.rows), {g.cols, -1});
+  g.span.assign(std::size_t(g.rows), {std::numeric_limits<int>::max(), -1});
   for (int r = 0; r < g.rows; ++r) {
+    g.row_start.push_back(g.column.size());
+    auto& [first, last] = g.span[std::size_t(r)];
+    for (const ProfilePoint& point : scan.profiles[std::size_t(r)].points) {
+      const int c = column_of(point.u);
+      g.column.push_back(c);
+      if (c < 0) continue;
+      first = std::min(first, c);
+      last = std::max(last, c);
+    }
+    g.cols = std::max(g.cols, last + 1);
+  }
+  for (auto& [first, last] : g.span) first = std::min(first, g.cols);
+  g.points.reserve(g.column.size());
+  g.refs.reserve(g.column.size());
+  g.cell.assign(std::size_t(g.rows) * std::size_t(g.cols), kNoPoint);
+}
+
+// Adds the base-frame point of every cell that `wanted_row(row)` and `wanted(row, column)` select
+// and that has none yet.
+template <class WantedRow, class Wanted>
+void add_points(const Scan& scan, const model::Parameters& p, PointGrid& g, WantedRow wanted_row,
+                Wanted wanted) {
+  const model::Triangulator model(p);
+  const Pose hand_eye = model::hand_eye_pose(p);
+  for (int r = 0; r < g.rows; ++r) {
+    if (!wanted_row(r)) continue;
     const Profile& profile = scan.profiles[std::size_t(r)];
     const Pose sensor_in_base = scan.poses[std::size_t(r)].pose * hand_eye;
     const Eigen::Matrix3d rotation = sensor_in_base.linear();
     const Eigen::Vector3d translation = sensor_in_base.translation();
     int* cells = g.cell.data() + std::size_t(r) * std::size_t(g.cols);
-    auto& [first, last] = g.span[std::size_t(r)];
+    const int* columns = g.column.data() + g.row_start[std::size_t(r)];
     const bool has_3d = profile.has_3d();
     for (std::size_t k = 0; k < profile.points.size(); ++k) {
+      const int c = columns[k];
+      if (c < 0 || cells[c] != kNoPoint || !wanted(r, c)) continue;
       const ProfilePoint& point = profile.points[k];
-      const int c = column_of(point.u);
-      if (c < 0) continue;
       const Eigen::Vector3d local =
           has_3d ? profile.sensor_points[k] : model.sensor_point(point.u, point.v);
       if (!local.allFinite()) continue;
       cells[c] = static_cast<int>(g.points.size());
       g.points.push_back(rotation * local + translation);
       g.refs.push_back({r, static_cast<int>(k)});
-      first = std::min(first, c);
-      last = std::max(last, c);
     }
   }
 }
@@ -128,24 +147,23 @@ std::optional<Plane> fit_plane(const std::vector<Eigen::Vector3d>& points,
 // shrinking band about it, so that the holes, the floor beyond the plate and stray points drop
 // out.
 std::optional<Plane> top_surface(const PointGrid& all, const Eigen::Vector3d& toward_sensor,
-                                 std::vector<int>& inliers) {
-  // A plane has three degrees of freedom: every 32nd point (some 30,000) fits it as well as all
-  // of them (its tilt to 1e-6 rad at the surface noise of 0.01 mm).
+                                 std::size_t stride, std::vector<int>& inliers) {
+  // A plane has three degrees of freedom: every `stride`th point (some 20,000) fits it as well
+  // as all of them (its tilt to 1e-6 rad at the surface noise of 0.01 mm).
   struct Sample {
     std::vector<Eigen::Vector3d> points;
   } g;
-  g.points.reserve(all.points.size() / kSurfaceStride + 1);
-  for (std::size_t i = 0; i < all.points.size(); i += kSurfaceStride)
-    g.points.push_back(all.points[i]);
+  g.points.reserve(all.points.size() / stride + 1);
+  for (std::size_t i = 0; i < all.points.size(); i += stride) g.points.push_back(all.points[i]);
   if (g.points.size() < 3) return std::nullopt;
   // The first guess by RANSAC on a few thousand points: planes through three of them that face
   // the sensor (within 40 deg), scored by the points within 0.3 mm. The floor beside the plate
   // can hold more points than the plate (far views see twice the plate's width), so of the
   // well-supported planes (at least a third of the best one's support) the one nearest the sensor
   // wins: the plate's top is above the floor.
-  const std::size_t stride = std::max<std::size_t>(1, g.points.size() / 3000);
+  const std::size_t few_stride = std::max<std::size_t>(1, g.points.size() / 3000);
   std::vector<Eigen::Vector3d> few;
-  for (std::size_t i = 0; i < g.points.size(); i += stride) few.push_back(g.points[i]);
+  for (std::size_t i = 0; i < g.points.size(); i += few_stride) few.push_back(g.points[i]);
   const Eigen::Vector3d up = toward_sensor.normalized();
   struct Candidate {
     Plane plane;
@@ -205,7 +223,7 @@ std::optional<Plane> top_surface(const PointGrid& all, const Eigen::Vector3d& to
     const double limit = band > 0 ? band : std::max(4.0 * plane->sigma, 0.005);
     for (std::size_t i = 0; i < g.points.size(); ++i) {
       keep[i] = std::abs(plane->height(g.points[i])) < limit;
-      if (keep[i]) inliers.push_back(static_cast<int>(i * kSurfaceStride));
+      if (keep[i]) inliers.push_back(static_cast<int>(i * stride));
     }
   }
   return plane;
@@ -667,19 +685,39 @@ ScanDetection detect_cones(const world::ConePlate& plate, const Scan& scan,
                            Segmentation* segmentation) {
   ScanDetection result;
   if (!usable(scan, result)) return result;
+  // First a quarter of the points (every other profile and column): enough for the top surface
+  // and to see where the holes are. Then every point in and around the holes.
   thread_local PointGrid grid;
-  base_points(scan, p, grid);
+  prepare_grid(scan, grid);
+  add_points(
+      scan, p, grid, [](int r) { return r % 2 == 0; }, [](int, int c) { return c % 2 == 0; });
   std::vector<int> surface_points;
-  const auto plane =
-      top_surface(grid, toward_sensor(scan, model::hand_eye_pose(p)), surface_points);
-  if (!plane || grid.points.size() < 100) {
-    result.message = fmt::format("only {} points: the plate is not in view", grid.points.size());
+  const auto plane = top_surface(grid, toward_sensor(scan, model::hand_eye_pose(p)),
+                                 kSurfaceStride / 4, surface_points);
+  if (!plane || grid.points.size() < 25) {
+    result.message =
+        fmt::format("only {} points: the plate is not in view", 4 * grid.points.size());
     return result;
   }
+  const double threshold = limits_for(plate, *plane, options).threshold_mm;
+  const int coarse_rows = (grid.rows + 1) / 2, coarse_cols = (grid.cols + 1) / 2;
+  cv::Mat near_hole(coarse_rows, coarse_cols, CV_8U, cv::Scalar(0));
+  for (int r = 0; r < grid.rows; r += 2)
+    for (int c = 0; c < grid.cols; c += 2)
+      if (const int k = grid.at(r, c);
+          k != kNoPoint && plane->height(grid.points[std::size_t(k)]) < -threshold)
+        near_hole.at<unsigned char>(r / 2, c / 2) = 1;
+  // Two coarse cells of margin: a wall point between two sampled cells is never missed.
+  cv::dilate(near_hole, near_hole, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
+  std::vector<char> row_near_hole(static_cast<std::size_t>(coarse_rows));
+  for (int r = 0; r < coarse_rows; ++r)
+    row_near_hole[std::size_t(r)] = cv::countNonZero(near_hole.row(r)) > 0;
+  add_points(
+      scan, p, grid, [&](int r) { return row_near_hole[std::size_t(r / 2)] != 0; },
+      [&](int r, int c) { return near_hole.at<unsigned char>(r / 2, c / 2) != 0; });
   const double large_radius = plate.large_hole_diameter_mm() / 2;
-  const std::vector<Region> regions =
-      merge_pieces(hole_regions(grid, *plane, limits_for(plate, *plane, options).threshold_mm),
-                   grid, *plane, plate.raster_mm(), 1.5 * large_radius);
+  const std::vector<Region> regions = merge_pieces(hole_regions(grid, *plane, threshold), grid,
+                                                   *plane, plate.raster_mm(), 1.5 * large_radius);
   measure_and_index(plate, scan, p, options, grid.points, *plane, regions, result);
   if (segmentation) {
     segmentation->surface.clear();

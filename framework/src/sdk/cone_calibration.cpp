@@ -42,6 +42,9 @@ Status validate(const ConeCalibrationProblem& problem) {
     if (!std::isfinite(problem.start[i]))
       return refuse(fmt::format("start.{} is {}: it must be finite", model::kParamNames[i],
                                 problem.start[i]));
+    if (problem.initial && !std::isfinite((*problem.initial)[i]))
+      return refuse(fmt::format("initial.{} is {}: it must be finite", model::kParamNames[i],
+                                (*problem.initial)[i]));
     if (!(problem.prior_sigma[i] >= 0 && std::isfinite(problem.prior_sigma[i])))
       return refuse(fmt::format("prior_sigma.{} is {}: it must be 0 (no prior) or positive",
                                 model::kParamNames[i], problem.prior_sigma[i]));

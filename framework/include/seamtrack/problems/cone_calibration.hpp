@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -61,6 +62,13 @@ class ConeCalibrationProblem final : public Problem {
   // the others is rejected as an outlier and the problem solved again without it. 0: never.
   double outlier_sigmas = 5.0;
   std::uint64_t seed = 1;  // for optimisers that randomise (multi-start)
+  // Where the search begins, when set: the previous round's solution, so that a re-detection
+  // round starts near its answer. Priors stay about `start`, and fixed parameters keep their
+  // `start` values.
+  std::optional<model::Parameters> initial;
+  // Whether to compute the covariance, the singular values and their warnings. The rounds of a
+  // calibration before the last skip them; the outputs are then left empty.
+  bool analyse = true;
 
   // ---- outputs ----
   model::Parameters solution{};
@@ -108,6 +116,16 @@ inline double mean_deviation_mm(const model::Parameters& p,
 }
 
 // ---- Shared by every optimiser of this problem ----
+
+// Where the search begins: `initial` when set, with the fixed parameters at their `start`
+// values; else `start`.
+inline model::Parameters search_start(const ConeCalibrationProblem& problem) {
+  if (!problem.initial) return problem.start;
+  model::Parameters p = *problem.initial;
+  for (std::size_t i = 0; i < model::kParamCount; ++i)
+    if (problem.fixed[i]) p[i] = problem.start[i];
+  return p;
+}
 
 // The paper's service warning, for a DEV above the threshold or no convergence.
 inline constexpr std::string_view kCalibrationServiceWarning =
