@@ -1,7 +1,9 @@
 // simulated-profilometer: the laser profilometer of the virtual cell. Each frame is due one frame
 // period after the last on the world's clock; it is rendered from the true flange pose at that
 // time (published by the simulated robot) and the true sensor, then goes through the same line
-// extraction as a real head (image mode), or skips the image (profile mode).
+// extraction as a real head (image mode), or skips the image (profile mode). Without a
+// simulated robot, the head stays where its working point is on the start of the scene's first
+// scan pass.
 #include <memory>
 #include <mutex>
 
@@ -72,9 +74,7 @@ class SimulatedProfilometer final : public Sensor, public SensorModel {
     image_mode_ = *mode == "image";
     period_ = Duration(static_cast<std::int64_t>(1e9 / *rate));
     camera_ = camera;
-    renderer_ = std::make_unique<virtual_cell::LaserRenderer>(
-        world_->shared_scene(), world_->true_sensor(), camera, world_->noise(),
-        world_->stream_seed("profilometer"));
+    head_ = std::make_unique<virtual_cell::VirtualHead>(world_, camera);
     next_due_ = clock_->now();
     frame_ = 0;
     log().info("{} mode, {}x{} px at {} Hz, scene '{}', noise {}", *mode, camera.width,
@@ -82,7 +82,7 @@ class SimulatedProfilometer final : public Sensor, public SensorModel {
     return {};
   }
   Status on_cleanup() override {
-    renderer_.reset();
+    head_.reset();
     world_.reset();
     return {};
   }
@@ -95,15 +95,13 @@ class SimulatedProfilometer final : public Sensor, public SensorModel {
     Profile profile;
     profile.trigger_time = next_due_;
     profile.frame_id = frame_++;
-    const Pose sensor_in_scene = world_->scene_pose().inverse() * flange_at(next_due_) *
-                                 model::hand_eye_pose(world_->true_sensor());
-    renderer_->trace(sensor_in_scene, columns_);
     if (image_mode_) {
-      renderer_->render(columns_, profile.frame_id, image_);
+      image_.resize(std::size_t(camera_.width) * std::size_t(camera_.height));
+      head_->render(next_due_, profile.frame_id, image_);
       profile.points =
           extractor_.extract({image_.data(), camera_.width, camera_.height, camera_.width});
     } else {
-      renderer_->profile(columns_, profile.frame_id, profile.points);
+      head_->profile(next_due_, profile.frame_id, profile.points);
     }
     return profile;
   }
@@ -119,25 +117,15 @@ class SimulatedProfilometer final : public Sensor, public SensorModel {
   }
 
  private:
-  // The true flange pose; without a simulated robot, one that puts the working point on the
-  // start of the scene's first scan pass.
-  Pose flange_at(Timestamp t) const {
-    if (auto pose = world_->true_flange_at(t)) return *pose;
-    return world_->scene_pose() *
-           virtual_cell::sensor_pose_on_pass(world_->scene().scan_passes().front()) *
-           model::hand_eye_pose(world_->true_sensor()).inverse();
-  }
-
   std::shared_ptr<World> world_;
   Clock* clock_ = &system_clock();
-  std::unique_ptr<virtual_cell::LaserRenderer> renderer_;
+  std::unique_ptr<virtual_cell::VirtualHead> head_;
   sensors::LineExtractor extractor_;
   CameraSettings camera_;
   bool image_mode_ = true;
   Duration period_{};
   Timestamp next_due_;
   std::uint64_t frame_ = 0;
-  std::vector<virtual_cell::StripeColumn> columns_;
   std::vector<std::uint8_t> image_;
 };
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <numbers>
+#include <span>
 
 #include "random.hpp"
 #include "seamtrack/options.hpp"
@@ -183,8 +184,14 @@ void LaserRenderer::trace(const Pose& sensor_in_scene, std::vector<StripeColumn>
 
 void LaserRenderer::render(const std::vector<StripeColumn>& columns, std::uint64_t frame,
                            std::vector<std::uint8_t>& image) const {
+  image.resize(std::size_t(settings_.width) * std::size_t(settings_.height));
+  render(columns, frame, std::span<std::uint8_t>(image));
+}
+
+void LaserRenderer::render(const std::vector<StripeColumn>& columns, std::uint64_t frame,
+                           std::span<std::uint8_t> image) const {
   const int width = settings_.width, height = settings_.height;
-  image.resize(std::size_t(width) * height);
+  if (image.size() < std::size_t(width) * std::size_t(height)) return;  // the caller's bug
   const std::size_t span = noise_pool_.size() - std::size_t(width);
   for (int r = 0; r < height; ++r) {
     const std::size_t from = noise_.image_noise_dn > 0 ? hash(seed_, frame, r) % span : 0;
@@ -224,6 +231,33 @@ void LaserRenderer::profile(const std::vector<StripeColumn>& columns, std::uint6
         c.v + noise_.profile_mode_centre_px * normal(hash(seed_, frame, 0x9f0f1e00ULL + u));
     points.push_back({double(u), v, c.intensity, fwhm});
   }
+}
+
+}  // namespace seamtrack::virtual_cell
+
+namespace seamtrack::virtual_cell {
+
+VirtualHead::VirtualHead(std::shared_ptr<World> world, const CameraSettings& camera,
+                         std::string_view stream)
+    : world_(std::move(world)),
+      renderer_(world_->shared_scene(), world_->true_sensor(), camera, world_->noise(),
+                world_->stream_seed(stream)) {}
+
+Pose VirtualHead::sensor_in_scene(Timestamp t) const {
+  const Pose hand_eye = model::hand_eye_pose(world_->true_sensor());
+  if (auto flange = world_->true_flange_at(t))
+    return world_->scene_pose().inverse() * *flange * hand_eye;
+  return sensor_pose_on_pass(world_->scene().scan_passes().front());
+}
+
+void VirtualHead::render(Timestamp t, std::uint64_t frame, std::span<std::uint8_t> image) {
+  renderer_.trace(sensor_in_scene(t), columns_);
+  renderer_.render(columns_, frame, image);
+}
+
+void VirtualHead::profile(Timestamp t, std::uint64_t frame, std::vector<ProfilePoint>& points) {
+  renderer_.trace(sensor_in_scene(t), columns_);
+  renderer_.profile(columns_, frame, points);
 }
 
 }  // namespace seamtrack::virtual_cell

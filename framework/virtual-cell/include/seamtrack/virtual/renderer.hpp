@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "seamtrack/model.hpp"
@@ -49,6 +50,9 @@ class LaserRenderer {
   // speckle, row-major width x height bytes.
   void render(const std::vector<StripeColumn>& columns, std::uint64_t frame,
               std::vector<std::uint8_t>& image) const;
+  // The same into a buffer of at least width x height bytes (a camera's frame buffer).
+  void render(const std::vector<StripeColumn>& columns, std::uint64_t frame,
+              std::span<std::uint8_t> image) const;
   // The profile the extractor would find, without the image: centres with the equivalent noise.
   void profile(const std::vector<StripeColumn>& columns, std::uint64_t frame,
                std::vector<ProfilePoint>& points) const;
@@ -75,6 +79,33 @@ class LaserRenderer {
   static constexpr int kSubpixel = 256;
   static constexpr int kHalfRows = 8;  // 4 sigma at the widest stripe allowed (2 px)
   std::vector<float> stripe_table_;  // integrated Gaussian per subpixel offset, 2*kHalfRows+1 rows
+};
+
+// The virtual head: the world's true sensor on the world's robot, seen through a camera. What a
+// frame exposed at a time shows; shared by simulated-profilometer and by the fake camera behind
+// laser-profilometer on the virtual cell. Not thread-safe (one frame at a time).
+class VirtualHead {
+ public:
+  // `stream` names the head's random stream (world.stream_seed), so that two heads differ.
+  VirtualHead(std::shared_ptr<World> world, const CameraSettings& camera,
+              std::string_view stream = "profilometer");
+
+  // The sensor frame in the scene at `t`: the true flange pose (or, without a simulated robot,
+  // one that puts the working point on the start of the scene's first scan pass) times the true
+  // hand-eye.
+  [[nodiscard]] Pose sensor_in_scene(Timestamp t) const;
+  // Frame `frame`, exposed at `t`, into `image` (width x height bytes).
+  void render(Timestamp t, std::uint64_t frame, std::span<std::uint8_t> image);
+  // Profile mode: the centres the extractor would find, without the image.
+  void profile(Timestamp t, std::uint64_t frame, std::vector<ProfilePoint>& points);
+
+  [[nodiscard]] const CameraSettings& camera() const { return renderer_.settings(); }
+  [[nodiscard]] World& world() { return *world_; }
+
+ private:
+  std::shared_ptr<World> world_;
+  LaserRenderer renderer_;
+  std::vector<StripeColumn> columns_;
 };
 
 }  // namespace seamtrack::virtual_cell
