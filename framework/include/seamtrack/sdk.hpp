@@ -6,6 +6,7 @@
 #include "seamtrack/capabilities/jobs.hpp"
 #include "seamtrack/capabilities/motion.hpp"
 #include "seamtrack/capabilities/pose_stream.hpp"
+#include "seamtrack/capabilities/sensor_health.hpp"
 #include "seamtrack/capabilities/sensor_model.hpp"
 #include "seamtrack/capabilities/variables.hpp"
 #include "seamtrack/clock.hpp"
