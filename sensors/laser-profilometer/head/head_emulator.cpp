@@ -250,8 +250,8 @@ void HeadEmulator::enter(NmtState state, Timestamp now) {
 void HeadEmulator::handle(const io::CanFrame& frame, Timestamp now) {
   using canopen::Function;
   const auto cob = canopen::split_cob_id(frame);
-  if (!cob) {
-    ++counters_.malformed;
+  if (!cob) {  // extended, remote, error or FD frames: other traffic on the bus
+    ++counters_.foreign;
     return;
   }
   if (cob->function == Function::nmt && cob->node == 0) {
