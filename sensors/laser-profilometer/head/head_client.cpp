@@ -294,7 +294,8 @@ void HeadClient::handle_emergency(const canopen::Emergency& e) {
   else
     message = fmt::format("emergency 0x{:04X} ({}), error register 0x{:02X}: laser switched off",
                           e.error_code, canopen::emergency_text(e.error_code), e.error_register);
-  if (watching_ || state_ == ClientState::booting)
+  // While booting the laser is off (the reset cleared its enable), and an EMCY may be a stale one.
+  if (watching_)
     fail(error(ErrorCode::unavailable, std::move(message)));
   else
     options_.log.warn("{}: {}", source_, message);
