@@ -387,7 +387,10 @@ canopen::SdoResponse HeadEmulator::download(const canopen::SdoDownload& request,
         (time == 0 && node != 0))
       return refuse(abort::kInvalidValue);
     host_heard_at_.reset();  // armed again by the next heartbeat of the (new) host
-    host_lost_ = false;
+    if (host_lost_) {
+      host_lost_ = false;
+      send_emergency(canopen::emcy_code::kErrorReset, {});
+    }
   } else if (where == object::kLaserEnable && value == 1) {
     // The interlock refuses what it would not do: the laser is only enabled when it could emit.
     const bool hearing = host_heard_at_.has_value() && !host_lost_;

@@ -26,7 +26,7 @@ std::vector<std::uint8_t> bytes_of(const CanFrame& f) {
   return {f.data.begin(), f.data.begin() + f.len};
 }
 
-TEST(CobId, FunctionCodeAndNodeMakeTheElevenBitIdentifier) {
+TEST(CanopenCobId, FunctionCodeAndNodeMakeTheElevenBitIdentifier) {
   EXPECT_EQ(cob_id(Function::nmt, 0), 0x000);
   EXPECT_EQ(cob_id(Function::emcy, 0x21), 0x0A1);
   EXPECT_EQ(cob_id(Function::tpdo1, 0x21), 0x1A1);
@@ -39,7 +39,7 @@ TEST(CobId, FunctionCodeAndNodeMakeTheElevenBitIdentifier) {
   EXPECT_EQ(*split, (CobId{Function::sdo_tx, 0x21}));
 }
 
-TEST(CobId, RefusesFramesOutsideThePredefinedConnectionSet) {
+TEST(CanopenCobId, RefusesFramesOutsideThePredefinedConnectionSet) {
   CanFrame extended = make(0x18FF1234, {});
   extended.extended = true;
   EXPECT_FALSE(split_cob_id(extended).ok());
@@ -55,7 +55,7 @@ TEST(CobId, RefusesFramesOutsideThePredefinedConnectionSet) {
   EXPECT_FALSE(split_cob_id(make(0x800, {})).ok());
 }
 
-TEST(NodeId, OnlyOneTo127AreNodes) {
+TEST(CanopenNodeId, OnlyOneTo127AreNodes) {
   EXPECT_FALSE(check_node_id(0, "head").ok());
   EXPECT_TRUE(check_node_id(1, "head").ok());
   EXPECT_TRUE(check_node_id(127, "head").ok());
@@ -64,7 +64,7 @@ TEST(NodeId, OnlyOneTo127AreNodes) {
   EXPECT_EQ(s.error().message, "head node id 128 (0x80) is outside 1..127 (CiA 301)");
 }
 
-TEST(Nmt, StartNodeSixIsZeroOneSix) {  // the SICK DL100 example
+TEST(CanopenNmt, StartNodeSixIsZeroOneSix) {  // the SICK DL100 example
   EXPECT_EQ(bytes_of(encode(NmtMessage{NmtCommand::start, 6})),
             (std::vector<std::uint8_t>{0x01, 0x06}));
   EXPECT_EQ(encode(NmtMessage{NmtCommand::start, 6}).id, 0x000U);
@@ -81,7 +81,7 @@ TEST(Nmt, StartNodeSixIsZeroOneSix) {  // the SICK DL100 example
   EXPECT_EQ(*decoded, (NmtMessage{NmtCommand::reset_communication, 0x21}));
 }
 
-TEST(Nmt, RefusesUnknownCommandsNodesAndLengths) {
+TEST(CanopenNmt, RefusesUnknownCommandsNodesAndLengths) {
   EXPECT_FALSE(decode_nmt(make(0x000, {0x03, 0x21})).ok());
   EXPECT_FALSE(decode_nmt(make(0x000, {0x01, 0x80})).ok());
   EXPECT_FALSE(decode_nmt(make(0x000, {0x01})).ok());
@@ -91,7 +91,7 @@ TEST(Nmt, RefusesUnknownCommandsNodesAndLengths) {
   EXPECT_EQ(wrong.error().message, "NMT command 0x09 is not one of 0x01, 0x02, 0x80, 0x81, 0x82");
 }
 
-TEST(Heartbeat, StateByteOn0x700PlusNode) {
+TEST(CanopenHeartbeat, StateByteOn0x700PlusNode) {
   const CanFrame f = encode(Heartbeat{0x21, NmtState::operational});
   EXPECT_EQ(f.id, 0x721U);
   EXPECT_EQ(bytes_of(f), (std::vector<std::uint8_t>{0x05}));
@@ -106,7 +106,7 @@ TEST(Heartbeat, StateByteOn0x700PlusNode) {
   EXPECT_EQ(*decoded, (Heartbeat{1, NmtState::pre_operational}));
 }
 
-TEST(Heartbeat, RefusesUnknownStatesAndLengths) {
+TEST(CanopenHeartbeat, RefusesUnknownStatesAndLengths) {
   EXPECT_FALSE(decode_heartbeat(make(0x721, {0x06})).ok());
   EXPECT_FALSE(decode_heartbeat(make(0x721, {0x85})).ok());  // a node-guarding toggle bit
   EXPECT_FALSE(decode_heartbeat(make(0x721, {})).ok());
@@ -115,7 +115,7 @@ TEST(Heartbeat, RefusesUnknownStatesAndLengths) {
   EXPECT_FALSE(decode_heartbeat(make(0x621, {0x05})).ok());
 }
 
-TEST(Sdo, ExpeditedDownloadCommandBytesBySize) {
+TEST(CanopenSdo, ExpeditedDownloadCommandBytesBySize) {
   const std::vector<std::pair<std::uint8_t, std::uint8_t>> size_to_command = {
       {1, 0x2F}, {2, 0x2B}, {3, 0x27}, {4, 0x23}, {0, 0x22}};
   for (const auto& [size, command] : size_to_command) {
@@ -135,7 +135,7 @@ TEST(Sdo, ExpeditedDownloadCommandBytesBySize) {
   EXPECT_EQ(bytes_of(*f), (std::vector<std::uint8_t>{0x2F, 0x01, 0x20, 0x00, 75, 0, 0, 0}));
 }
 
-TEST(Sdo, UploadOfDeviceTypeAsInTheSickTrace) {
+TEST(CanopenSdo, UploadOfDeviceTypeAsInTheSickTrace) {
   const auto request = encode_sdo_request(6, SdoUpload{{0x1000, 0}});
   ASSERT_TRUE(request.ok());
   EXPECT_EQ(request->id, 0x606U);
@@ -146,7 +146,7 @@ TEST(Sdo, UploadOfDeviceTypeAsInTheSickTrace) {
   EXPECT_EQ(std::get<SdoUploadReply>(*reply), (SdoUploadReply{{0x1000, 0}, 0x00080196, 4}));
 }
 
-TEST(Sdo, ResponsesEncodeAsCiA301Says) {
+TEST(CanopenSdo, ResponsesEncodeAsCiA301Says) {
   EXPECT_EQ(bytes_of(*encode_sdo_response(0x21, SdoDownloadAck{{0x2000, 0}})),
             (std::vector<std::uint8_t>{0x60, 0x00, 0x20, 0x00, 0, 0, 0, 0}));
   EXPECT_EQ(bytes_of(*encode_sdo_response(0x21, SdoUploadReply{{0x2001, 0}, 50, 1})),
@@ -158,7 +158,7 @@ TEST(Sdo, ResponsesEncodeAsCiA301Says) {
   EXPECT_EQ(encode_sdo_response(0x21, SdoDownloadAck{})->id, 0x5A1U);
 }
 
-TEST(Sdo, AbortCarriesTheCodeLittleEndian) {
+TEST(CanopenSdo, AbortCarriesTheCodeLittleEndian) {
   const auto f = encode_sdo_response(0x21, SdoAbort{{0x2100, 0}, sdo_abort::kNoObject});
   EXPECT_EQ(bytes_of(*f),
             (std::vector<std::uint8_t>{0x80, 0x00, 0x21, 0x00, 0x00, 0x00, 0x02, 0x06}));
@@ -170,7 +170,7 @@ TEST(Sdo, AbortCarriesTheCodeLittleEndian) {
             (std::vector<std::uint8_t>{0x80, 0x03, 0x20, 0x00, 0x00, 0x00, 0x04, 0x05}));
 }
 
-TEST(Sdo, AbortTextsFollowCiA301) {
+TEST(CanopenSdo, AbortTextsFollowCiA301) {
   EXPECT_EQ(abort_text(0x06020000), "object does not exist in the object dictionary");
   EXPECT_EQ(abort_text(0x06090011), "sub-index does not exist");
   EXPECT_EQ(abort_text(0x06010002), "attempt to write a read only object");
@@ -182,7 +182,7 @@ TEST(Sdo, AbortTextsFollowCiA301) {
   EXPECT_EQ(describe_abort(0x05040000), "SDO protocol timed out (0x05040000)");
 }
 
-TEST(Sdo, RequestsRoundTrip) {
+TEST(CanopenSdo, RequestsRoundTrip) {
   const std::vector<SdoRequest> requests = {SdoDownload{{0x2000, 0}, 1, 1},
                                             SdoDownload{{0x1017, 0}, 100, 2},
                                             SdoDownload{{0x1016, 1}, 0x0001012C, 4},
@@ -198,7 +198,7 @@ TEST(Sdo, RequestsRoundTrip) {
   }
 }
 
-TEST(Sdo, DecodersRefuseWhatIsNotExpeditedOrNotEightBytes) {
+TEST(CanopenSdo, DecodersRefuseWhatIsNotExpeditedOrNotEightBytes) {
   // Segmented initiate download (e = 0, s = 1): incompatible, so the server aborts 0x05040001.
   const auto segmented = decode_sdo_request(make(0x621, {0x21, 0x00, 0x20, 0x00, 10, 0, 0, 0}));
   ASSERT_FALSE(segmented.ok());
@@ -229,14 +229,14 @@ TEST(Sdo, DecodersRefuseWhatIsNotExpeditedOrNotEightBytes) {
   EXPECT_FALSE(peek_multiplexer(make(0x621, {0x21, 0x01})).ok());
 }
 
-TEST(Sdo, UploadReplyMasksBytesBeyondItsSize) {
+TEST(CanopenSdo, UploadReplyMasksBytesBeyondItsSize) {
   const auto reply =
       decode_sdo_response(make(0x5A1, {0x4F, 0x01, 0x20, 0x00, 42, 0xAA, 0xBB, 0xCC}));
   ASSERT_TRUE(reply.ok());
   EXPECT_EQ(std::get<SdoUploadReply>(*reply), (SdoUploadReply{{0x2001, 0}, 42, 1}));
 }
 
-TEST(Emcy, CodeRegisterAndManufacturerBytes) {
+TEST(CanopenEmcy, CodeRegisterAndManufacturerBytes) {
   const CanFrame f = encode(Emergency{0x21,
                                       emcy_code::kDeviceOverTemperature,
                                       error_register::kGeneric | error_register::kTemperature,
@@ -254,13 +254,13 @@ TEST(Emcy, CodeRegisterAndManufacturerBytes) {
   EXPECT_EQ(emergency_text(0x0000), "error reset or no error");
 }
 
-TEST(Emcy, SyncIsNotAnEmergency) {
+TEST(CanopenEmcy, SyncIsNotAnEmergency) {
   EXPECT_FALSE(decode_emergency(make(0x080, {})).ok());
   EXPECT_FALSE(decode_emergency(make(0x080, {0, 0, 0, 0, 0, 0, 0, 0})).ok());
   EXPECT_FALSE(decode_emergency(make(0x0A1, {0x10, 0x42, 0x09})).ok());
 }
 
-TEST(HeadStatus, SixBytesWithSignedTemperature) {
+TEST(CanopenHeadStatus, SixBytesWithSignedTemperature) {
   HeadStatus s;
   s.node = 0x21;
   s.bits = status_bit::kLaserOn | status_bit::kLaserEnabled | status_bit::kHostHeard;
@@ -282,7 +282,7 @@ TEST(HeadStatus, SixBytesWithSignedTemperature) {
 
 // Random frames of every shape through every decoder: errors or values, never a crash (the
 // sanitizer build checks the reads too).
-TEST(Decoders, SurviveRandomFrames) {
+TEST(CanopenDecoders, SurviveRandomFrames) {
   std::mt19937 random(6);
   std::uniform_int_distribution<int> byte(0, 255);
   int accepted = 0;

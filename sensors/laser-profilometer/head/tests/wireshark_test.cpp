@@ -75,7 +75,7 @@ std::vector<std::pair<std::string, std::string>> dissect(const std::string& path
   return out;
 }
 
-TEST(Wireshark, NamesEveryMessageOfTheConversation) {
+TEST(LaserHeadWireshark, NamesEveryMessageOfTheConversation) {
   if (std::ifstream(kTshark).fail()) GTEST_SKIP() << kTshark << " is not installed";
   std::vector<testing::LoggedFrame> log;
   {
