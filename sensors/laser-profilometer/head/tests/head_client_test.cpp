@@ -2,6 +2,8 @@
 // identity, laser on and off, SDO aborts as messages, heartbeat loss both ways, over-temperature,
 // reboots, corrupt and foreign frames, stop and destructor. Deterministic: the clock moves only
 // when a test or a blocked client sleeps, and every step ticks the head.
+#include <random>
+
 #include <gtest/gtest.h>
 
 #include "head_client.hpp"
@@ -305,6 +307,47 @@ TEST_F(HeadClientTest, CorruptAndForeignFramesAreCountedNeverFatal) {
   cell_.run_for(300ms);
   EXPECT_GE(cell_.client->counters().status_missed, 1U);
   EXPECT_EQ(cell_.client->state(), ClientState::operational);
+}
+
+// Random frames on the head's COB-IDs, for 3 s, into a session with the laser on:
+// nothing crashes, everything is counted, and at every millisecond the laser emits only as the
+// interlock allows.
+TEST_F(HeadClientTest, RandomFramesNeverBreakTheInterlock) {
+  laser_on();
+  std::mt19937 random(6);
+  const std::array<std::uint32_t, 8> ids = {0x000, 0x0A1, 0x1A1, 0x5A1, 0x621, 0x721, 0x701, 0x080};
+  std::uint64_t to_head = 0, to_host = 0;
+  for (int ms = 0; ms < 3000; ++ms) {
+    if (random() % 3 == 0) {
+      io::CanFrame f;
+      f.id = random() % 8 == 0 ? static_cast<std::uint32_t>(random() % 0x800)
+                               : ids[random() % ids.size()];
+      f.len = static_cast<std::uint8_t>(random() % 9);
+      for (auto& b : f.data) b = static_cast<std::uint8_t>(random());
+      // The first half: noise towards the head only, while the session runs; then both ways.
+      const bool from_host = ms < 1500 || random() % 2 == 0;
+      ASSERT_TRUE((from_host ? cell_.bus.host() : cell_.bus.head()).send(f).ok());
+      ++(from_host ? to_head : to_host);
+    }
+    cell_.run_for(1ms);
+    if (cell_.head->laser_on()) {
+      const std::uint8_t bits = cell_.head->status_bits();
+      ASSERT_EQ(cell_.head->state(), NmtState::operational) << "at " << ms << " ms";
+      ASSERT_TRUE(bits & canopen::status_bit::kLaserEnabled) << "at " << ms << " ms";
+      ASSERT_TRUE(bits & canopen::status_bit::kHostHeard) << "at " << ms << " ms";
+      ASSERT_FALSE(bits & canopen::status_bit::kOverTemperature) << "at " << ms << " ms";
+    }
+  }
+  const auto head = cell_.head->counters();
+  const auto client = cell_.client->counters();
+  EXPECT_GT(head.malformed, 0U) << head.report();
+  EXPECT_GT(client.malformed, 0U) << client.report();
+  EXPECT_GE(head.received, to_head);
+  EXPECT_GE(client.received, to_host);
+  // Whatever state the noise left the client in, it says why if it is an error.
+  if (cell_.client->state() == ClientState::error) {
+    EXPECT_FALSE(cell_.client->health().error().message.empty());
+  }
 }
 
 TEST_F(HeadClientTest, StopSwitchesTheLaserOffAndQuietsTheHead) {
