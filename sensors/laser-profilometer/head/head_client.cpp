@@ -164,8 +164,13 @@ void HeadClient::tick_locked(Timestamp now) {
   for (;;) {
     auto got = channel_.receive(Timestamp{});  // a deadline in the past: whatever is waiting
     if (!got) {
-      ++counters_.receive_failures;
-      options_.log.warn("{}: {} ({})", source_, got.error().what(), channel_.describe());
+      // A broken channel (peer gone, device removed) hears no heartbeat either: a fault at once.
+      if (counters_.receive_failures++ == 0 || watching_)
+        options_.log.warn("{}: {}", source_, got.error().with_source(channel_.describe()).what());
+      if (watching_)
+        fail(error(ErrorCode::io,
+                   fmt::format("the CAN channel failed ({}): laser switched off (best effort)",
+                               got.error().with_source(channel_.describe()).what())));
       break;
     }
     if (!*got) break;
@@ -487,6 +492,8 @@ Status HeadClient::boot() {
 Status HeadClient::boot_steps() {
   {
     std::lock_guard lock(mutex_);
+    tick_locked(clock_.now());  // what waits is from before the reset: a boot-up there is stale
+    boot_up_seen_ = false;
     if (Status s = send_nmt(NmtCommand::reset_communication); !s) return s;
   }
   if (!wait_until(clock_.now() + options_.boot_timeout, [&] { return boot_up_seen_; }))

@@ -101,9 +101,9 @@ void HeadEmulator::tick() {
   for (;;) {
     auto got = channel_.receive(Timestamp{});  // a deadline in the past: whatever is waiting
     if (!got) {
-      ++counters_.receive_failures;
-      options_.log.warn("head emulator {}: {}", canopen::node_name(options_.node),
-                        got.error().what());
+      if (counters_.receive_failures++ == 0)
+        options_.log.warn("head emulator {}: {}", canopen::node_name(options_.node),
+                          got.error().what());
       break;
     }
     if (!*got) break;

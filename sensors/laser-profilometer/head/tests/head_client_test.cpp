@@ -221,6 +221,21 @@ TEST_F(HeadClientTest, HeadSwitchesTheLaserOffWhenTheHostHangs) {
   EXPECT_EQ(cell_.client->state(), ClientState::error);
 }
 
+// The host's channel breaks (the adapter is unplugged): a fault at once, and the head, which no
+// longer hears the host, switches the laser off by itself.
+TEST_F(HeadClientTest, ABrokenChannelIsAFaultAndTheHeadTimesOut) {
+  laser_on();
+  cell_.bus.set_broken(End::host, true);
+  cell_.run_for(1ms);
+  ASSERT_EQ(cell_.client->state(), ClientState::error);
+  EXPECT_EQ(cell_.client->health().error().what(),
+            "laser head 0x21: the CAN channel failed (memory bus (host end): the peer is gone): "
+            "laser switched off (best effort)");
+  cell_.run_for(400ms);
+  EXPECT_FALSE(cell_.head->laser_on());
+  EXPECT_EQ(cell_.client->counters().faults, 1U);
+}
+
 TEST_F(HeadClientTest, OverTemperatureSwitchesTheLaserOffAndEntersTheErrorState) {
   laser_on();
   cell_.head->set_faults({.forced_temperature_celsius = 63.4});

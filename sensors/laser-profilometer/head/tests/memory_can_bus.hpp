@@ -52,7 +52,8 @@ class MemoryCanChannel final : public io::CanChannel {
   MemoryCanBus& bus_;
   End end_;
   int event_;
-  std::deque<io::ReceivedCanFrame> queue_;  // guarded by the bus's mutex
+  std::deque<io::ReceivedCanFrame> queue_;  // guarded by the bus's mutex, as broken_ is
+  bool broken_ = false;
   io::CanChannelCounters counters_;
 };
 
@@ -66,6 +67,11 @@ class MemoryCanBus {
   void set_cut(End from, bool cut) {
     std::lock_guard lock(mutex_);
     (from == End::host ? cut_host_ : cut_head_) = cut;
+  }
+  // While broken, reading the end fails as a channel whose peer is gone does.
+  void set_broken(End end, bool broken) {
+    std::lock_guard lock(mutex_);
+    (end == End::host ? host_ : head_).broken_ = broken;
   }
   [[nodiscard]] std::vector<LoggedFrame> log() const {
     std::lock_guard lock(mutex_);
@@ -104,6 +110,7 @@ inline void MemoryCanChannel::deliver(const io::ReceivedCanFrame& frame) {
 
 inline Result<std::optional<io::ReceivedCanFrame>> MemoryCanChannel::receive(Timestamp deadline) {
   std::unique_lock lock(bus_.mutex_);
+  if (broken_) return make_error(ErrorCode::io, "the peer is gone", describe());
   // The deadline is CLOCK_MONOTONIC, as the contract says; a past one (Timestamp{}) does not wait.
   while (queue_.empty()) {
     const Duration left = deadline - Timestamp::now();
