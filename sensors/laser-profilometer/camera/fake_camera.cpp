@@ -1,0 +1,250 @@
+#include "fake_camera.hpp"
+
+#include <arv.h>
+#include <unistd.h>
+
+#include <condition_variable>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <deque>
+#include <mutex>
+#include <set>
+#include <thread>
+#include <utility>
+
+#include <fmt/format.h>
+
+namespace seamtrack::laser_profilometer {
+namespace {
+
+constexpr std::string_view kSource = "fake camera";
+
+Error xml_error(std::string_view missing) {
+  return make_error(ErrorCode::incompatible,
+                    fmt::format("the fake camera's GenICam XML (Aravis {}.{}.{}) has no {}: the "
+                                "Line1/ExposureTime adjustment needs updating",
+                                arv_get_major_version(), arv_get_minor_version(),
+                                arv_get_micro_version(), missing),
+                    std::string(kSource));
+}
+
+}  // namespace
+
+Result<std::string> adjust_fake_camera_xml(std::string xml) {
+  // TriggerSource: the entry `Software` (value 1) becomes `Line1`.
+  const std::size_t source = xml.find("<Enumeration Name=\"TriggerSource\"");
+  if (source == std::string::npos) return xml_error("Enumeration TriggerSource");
+  const std::size_t source_end = xml.find("</Enumeration>", source);
+  const std::string software = "<EnumEntry Name=\"Software\"";
+  const std::size_t entry = xml.find(software, source);
+  if (entry == std::string::npos || entry > source_end)
+    return xml_error("TriggerSource entry Software");
+  xml.replace(entry, software.size(), "<EnumEntry Name=\"Line1\"");
+
+  // ExposureTime: a second Float on the ExposureTimeAbs converter, listed beside it.
+  const std::string abs_float = "<Float Name=\"ExposureTimeAbs\"";
+  const std::size_t abs = xml.find(abs_float);
+  if (abs == std::string::npos) return xml_error("Float ExposureTimeAbs");
+  if (xml.find("ExposureTimeAbsConverter", abs) == std::string::npos)
+    return xml_error("ExposureTimeAbsConverter");
+  const std::size_t abs_end = xml.find("</Float>", abs);
+  if (abs_end == std::string::npos) return xml_error("end of Float ExposureTimeAbs");
+  const std::string alias =
+      "\n\n\t<Float Name=\"ExposureTime\" NameSpace=\"Standard\">\n"
+      "\t\t<Description>Exposure duration, in microseconds (SFNC name; the ExposureTimeAbs "
+      "register).</Description>\n"
+      "\t\t<pValue>ExposureTimeAbsConverter</pValue>\n"
+      "\t\t<Min>10.0</Min>\n"
+      "\t\t<Max>10000000.0</Max>\n"
+      "\t\t<Unit>us</Unit>\n"
+      "\t</Float>";
+  xml.insert(abs_end + std::strlen("</Float>"), alias);
+  const std::string listed = "<pFeature>ExposureTimeAbs</pFeature>";
+  if (const std::size_t at = xml.find(listed); at != std::string::npos)
+    xml.insert(at + listed.size(), "\n\t\t<pFeature>ExposureTime</pFeature>");
+  return xml;
+}
+
+struct FakeCamera::State {
+  Clock* clock = nullptr;
+  FrameRenderer renderer;
+  FakeCameraOptions options;
+  std::string xml_path;
+  ArvGvFakeCamera* gv = nullptr;
+  ArvFakeCamera* fake = nullptr;  // owned by gv
+
+  io::SimulatedTriggerLine* line = nullptr;
+  io::SimulatedTriggerLine::ListenerId listener = 0;
+
+  std::mutex mutex;
+  std::condition_variable taken;   // the camera drew the pending trigger's frame
+  std::deque<Timestamp> pending;   // trigger times not yet drawn, oldest first
+  std::set<std::uint64_t> drops;   // accepted-trigger numbers whose frame is lost
+  std::thread::id scratch_thread;  // filling a dropped frame's buffer: do not draw
+  FakeCameraCounters counters;
+
+  ~State() {
+    if (gv) g_object_unref(gv);  // stops the camera's thread before the rest goes
+    if (!xml_path.empty()) ::unlink(xml_path.c_str());
+  }
+
+  static void fill(ArvBuffer* buffer, void* data, guint32 /*exposure_us*/, guint32 /*gain*/,
+                   ArvPixelFormat format) {
+    static_cast<State*>(data)->draw(buffer, format);
+  }
+
+  void draw(ArvBuffer* buffer, ArvPixelFormat format) {
+    if (std::this_thread::get_id() == scratch_thread) return;
+    Timestamp trigger_time;
+    {
+      std::lock_guard lock(mutex);
+      if (!pending.empty()) {
+        trigger_time = pending.front();
+        pending.pop_front();
+      } else {
+        trigger_time = clock->now();  // free run
+      }
+    }
+    guint32 width = 0;
+    guint32 height = 0;
+    arv_fake_camera_read_register(fake, ARV_FAKE_CAMERA_REGISTER_WIDTH, &width);
+    arv_fake_camera_read_register(fake, ARV_FAKE_CAMERA_REGISTER_HEIGHT, &height);
+    // arv_buffer_get_data() reports size 0 here; the buffer holds at least the payload.
+    auto* pixels =
+        static_cast<std::uint8_t*>(const_cast<void*>(arv_buffer_get_data(buffer, nullptr)));
+    const std::size_t size = static_cast<std::size_t>(width) * height;
+    const bool mono8 = format == ARV_PIXEL_FORMAT_MONO_8;
+    if (pixels && mono8) {
+      std::memset(pixels, 0, size);
+      renderer(arv_buffer_get_frame_id(buffer), trigger_time, {pixels, size},
+               static_cast<int>(width), static_cast<int>(height));
+    }
+    arv_buffer_set_timestamp(buffer, static_cast<guint64>(trigger_time.ns()));
+    std::lock_guard lock(mutex);
+    ++counters.frames;
+    counters.unsupported += mono8 ? 0 : 1;
+    taken.notify_all();
+  }
+
+  void on_edge(const io::Edge& edge) {
+    if (edge.type != io::EdgeType::rising) return;
+    const bool armed = arv_fake_camera_get_acquisition_status(fake) != 0 &&
+                       arv_fake_camera_is_in_software_trigger_mode(fake);
+    std::unique_lock lock(mutex);
+    if (!armed) {
+      ++counters.ignored;
+      pending.clear();  // a trigger left from an earlier acquisition would be drawn late
+      arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOFTWARE, 0);
+      return;
+    }
+    if (!taken.wait_for(lock, options.busy_wait, [&] { return pending.empty(); })) {
+      ++counters.busy;
+      return;
+    }
+    const std::uint64_t number = counters.triggers++;
+    if (drops.erase(number) > 0) {
+      ++counters.dropped;
+      // The frame is made (its block ID is used up) but never sent. The camera's thread is idle:
+      // it has drawn every earlier trigger.
+      scratch_thread = std::this_thread::get_id();
+      lock.unlock();
+      ArvBuffer* scratch = arv_buffer_new_allocate(arv_fake_camera_get_payload(fake));
+      arv_fake_camera_fill_buffer(fake, scratch, nullptr);
+      g_object_unref(scratch);
+      lock.lock();
+      scratch_thread = {};
+      return;
+    }
+    pending.push_back(edge.time);
+    lock.unlock();
+    arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOFTWARE, 1);
+  }
+};
+
+Result<std::unique_ptr<FakeCamera>> FakeCamera::start(Clock& clock, FrameRenderer renderer,
+                                                      FakeCameraOptions options) {
+  if (!renderer)
+    return make_error(ErrorCode::invalid_argument, "no renderer: the camera has nothing to show",
+                      std::string(kSource));
+  auto state = std::make_unique<State>();
+  state->clock = &clock;
+  state->renderer = std::move(renderer);
+  state->options = options;
+
+  // The fake camera's own XML, adjusted, in a file the GV fake camera is started with.
+  ArvFakeCamera* probe = arv_fake_camera_new("XMLPROBE");
+  if (!probe)
+    return make_error(ErrorCode::internal, "arv_fake_camera_new failed", std::string(kSource));
+  std::size_t size = 0;
+  const char* text = arv_fake_camera_get_genicam_xml(probe, &size);
+  std::string xml = text ? std::string(text, size) : std::string();
+  g_object_unref(probe);
+  if (xml.empty()) return xml_error("text (arv_fake_camera_get_genicam_xml gave nothing)");
+  auto adjusted = adjust_fake_camera_xml(std::move(xml));
+  if (!adjusted) return adjusted.error();
+
+  char path[] = "/tmp/seamtrack-fake-camera-XXXXXX.xml";
+  const int fd = ::mkstemps(path, 4);
+  if (fd < 0)
+    return make_error(ErrorCode::io,
+                      fmt::format("cannot create {}: {}", path, std::strerror(errno)),
+                      std::string(kSource));
+  state->xml_path = path;
+  const bool written =
+      ::write(fd, adjusted->data(), adjusted->size()) == static_cast<ssize_t>(adjusted->size());
+  ::close(fd);
+  if (!written)
+    return make_error(ErrorCode::io, fmt::format("cannot write {}", path), std::string(kSource));
+
+  state->gv = arv_gv_fake_camera_new_full(options.interface_address.c_str(), options.serial.c_str(),
+                                          state->xml_path.c_str());
+  if (!state->gv || !arv_gv_fake_camera_is_running(state->gv))
+    return make_error(
+        ErrorCode::unavailable,
+        fmt::format("cannot start the fake GigE Vision camera {} on {}: the GVCP port "
+                    "(3956) is taken (another fake camera on this host?) or the "
+                    "address is not local",
+                    options.serial, options.interface_address),
+        std::string(kSource));
+  state->fake = arv_gv_fake_camera_get_fake_camera(state->gv);
+  arv_fake_camera_set_fill_pattern(state->fake, &State::fill, state.get());
+  return std::unique_ptr<FakeCamera>(new FakeCamera(std::move(state)));
+}
+
+FakeCamera::FakeCamera(std::unique_ptr<State> state) : state_(std::move(state)) {}
+
+FakeCamera::~FakeCamera() {
+  detach();
+}
+
+void FakeCamera::attach(io::SimulatedTriggerLine& line) {
+  detach();
+  state_->line = &line;
+  State* state = state_.get();
+  state_->listener = line.add_listener([state](const io::Edge& edge) { state->on_edge(edge); });
+}
+
+void FakeCamera::detach() {
+  if (state_->line) state_->line->remove_listener(state_->listener);
+  state_->line = nullptr;
+}
+
+void FakeCamera::drop_frame_of_trigger(std::uint64_t trigger) {
+  std::lock_guard lock(state_->mutex);
+  state_->drops.insert(trigger);
+}
+
+std::string FakeCamera::device_id() const {
+  return "Aravis-Fake-" + state_->options.serial;
+}
+std::string FakeCamera::address() const {
+  return state_->options.interface_address;
+}
+
+FakeCameraCounters FakeCamera::counters() const {
+  std::lock_guard lock(state_->mutex);
+  return state_->counters;
+}
+
+}  // namespace seamtrack::laser_profilometer
