@@ -209,6 +209,8 @@ Result<std::unique_ptr<FakeCamera>> FakeCamera::start(Clock& clock, FrameRendere
         std::string(kSource));
   state->fake = arv_gv_fake_camera_get_fake_camera(state->gv);
   arv_fake_camera_set_fill_pattern(state->fake, &State::fill, state.get());
+  if (options.trigger_poll_hz > 0)
+    arv_fake_camera_set_trigger_frequency(state->fake, options.trigger_poll_hz);
   return std::unique_ptr<FakeCamera>(new FakeCamera(std::move(state)));
 }
 

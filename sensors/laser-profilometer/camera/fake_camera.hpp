@@ -36,6 +36,9 @@ struct FakeCameraOptions {
   // A trigger that finds the camera still busy after that is ignored and counted, as a real
   // camera ignores a trigger during its readout.
   Duration busy_wait = std::chrono::seconds(1);
+  // How often the camera's thread looks for a trigger (arv_fake_camera_set_trigger_frequency): the
+  // latency from edge to exposure is up to one period. Aravis' default is 25 Hz (40 ms).
+  double trigger_poll_hz = 1000;
 };
 
 struct FakeCameraCounters {

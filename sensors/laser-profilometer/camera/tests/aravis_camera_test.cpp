@@ -2,8 +2,10 @@
 // by the simulated GPIO line: what the plugin will do with a real camera on Line1.
 #include "aravis_camera.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -139,10 +141,12 @@ TEST_F(AravisCameraTest, TriggeredFramesCarryTheDrawnPixelsAndIncreasingIds) {
   ASSERT_TRUE(camera->configure(triggered()).ok());
   ASSERT_TRUE(camera->start().ok());
   std::uint64_t previous = 0;
+  std::vector<Duration> latency;
   for (int i = 0; i < 10; ++i) {
     const Timestamp fired = trigger();
     auto f = frame_within();
     ASSERT_TRUE(f.has_value()) << "no frame for trigger " << i;
+    latency.push_back(f->received - fired);
     EXPECT_TRUE(holds_drawn_image(*f));
     EXPECT_EQ(f->device_timestamp_ns, static_cast<std::uint64_t>(fired.ns()));
     EXPECT_EQ(f->index, static_cast<std::uint64_t>(i));
@@ -154,6 +158,13 @@ TEST_F(AravisCameraTest, TriggeredFramesCarryTheDrawnPixelsAndIncreasingIds) {
   EXPECT_EQ(camera->counters().frames, 10u);
   EXPECT_EQ(camera->counters().dropped, 0u);
   EXPECT_EQ(fake->counters().triggers, 10u);
+  // Edge to frame in the host's hands: the fake camera's trigger poll, drawing, GVSP on loopback.
+  std::sort(latency.begin(), latency.end());
+  auto us = [](Duration d) {
+    return static_cast<int>(std::chrono::duration_cast<std::chrono::microseconds>(d).count());
+  };
+  RecordProperty("median_trigger_to_frame_us", us(latency[latency.size() / 2]));
+  RecordProperty("max_trigger_to_frame_us", us(latency.back()));
 }
 
 TEST_F(AravisCameraTest, NTriggersGiveNFramesMatchedById) {
