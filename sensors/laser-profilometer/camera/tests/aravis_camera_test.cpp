@@ -3,6 +3,7 @@
 #include "aravis_camera.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstring>
 #include <thread>
@@ -307,6 +308,39 @@ TEST_F(AravisCameraTest, TheCameraOpensByItsDeviceIdToo) {
   auto c = AravisCamera::open({.device = fake->device_id()});
   ASSERT_TRUE(c.ok()) << c.error().what();
   EXPECT_NE((*c)->describe().find("Aravis-Fake-LASER01"), std::string::npos) << (*c)->describe();
+}
+
+// Simulated time, as in the virtual cell: it moves only when someone sleeps.
+class ManualClock final : public Clock {
+ public:
+  [[nodiscard]] Timestamp now() const override { return Timestamp::from_ns(ns_.load()); }
+  void sleep_for(Duration d) override { ns_ += std::max<std::int64_t>(0, d.count()); }
+
+ private:
+  std::atomic<std::int64_t> ns_{1'000'000'000};
+};
+
+TEST(FakeCameraOnSimulatedTime, FramesCarryTheSimulatedEdgeTime) {
+  ManualClock clock;
+  auto line = io::SimulatedTriggerLine::create(clock);
+  ASSERT_TRUE(line.ok());
+  auto fake = FakeCamera::start(clock, draw);
+  ASSERT_TRUE(fake.ok()) << fake.error().what();
+  (*fake)->attach(**line);
+  auto camera = AravisCamera::open({.device = (*fake)->address()});
+  ASSERT_TRUE(camera.ok()) << camera.error().what();
+  ASSERT_TRUE((*camera)->configure(triggered()).ok());
+  ASSERT_TRUE((*camera)->start().ok());
+  for (int i = 0; i < 3; ++i) {
+    clock.sleep_for(10ms);  // the cell's frame period, in simulated time
+    auto fired = (*line)->pulse(100us);
+    ASSERT_TRUE(fired.ok());
+    auto f = (*camera)->next_frame(Timestamp::now() + 2s);
+    ASSERT_TRUE(f.ok() && f->has_value()) << "frame " << i;
+    EXPECT_EQ((*f)->device_timestamp_ns, static_cast<std::uint64_t>(fired->ns()));
+    EXPECT_EQ(fired->ns(), 1'000'000'000 + (i + 1) * 10'000'000 + i * 100'000);
+    EXPECT_TRUE(holds_drawn_image(**f));
+  }
 }
 
 TEST(AravisCameraOpen, AnUnknownDeviceIsNamedInTheError) {
