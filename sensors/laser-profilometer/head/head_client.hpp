@@ -117,11 +117,13 @@ class HeadClient {
   // state. On failure the client is in its error state.
   Status boot();
   // Laser off (0x2000 = 0, confirmed), NMT enter pre-operational, the head's heartbeat consumer
-  // off (0x1016:01 = 0), then the host's heartbeat stops. Idle afterwards, whatever failed; the
-  // first failure is returned. Idempotent.
+  // off (0x1016:01 = 0), then the host's heartbeat stops; in the error state, whose laser-off
+  // frames are out already, only the NMT command. Idle afterwards, whatever failed; the first
+  // failure is returned. Idempotent.
   Status stop();
 
   // Confirmed SDO writes of the head's objects; an abort or timeout is an error naming the object.
+  // Switching the laser on is refused by the client itself unless it is operational.
   Status set_laser_enabled(bool on);
   Status set_laser_power(int percent);
   Status set_exposure(std::chrono::microseconds exposure);
@@ -174,7 +176,7 @@ class HeadClient {
   std::string source_;  // "laser head 0x21"
 
   mutable std::mutex mutex_;   // everything below, and the channel
-  std::mutex transfer_mutex_;  // one SDO transfer (and one boot or stop) at a time
+  std::mutex transfer_mutex_;  // one SDO transfer at a time
   ClientState state_ = ClientState::idle;
   std::optional<Error> error_;
   bool producing_ = false;  // the host's heartbeat

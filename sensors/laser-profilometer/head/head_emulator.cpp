@@ -30,10 +30,10 @@ Duration ms(std::int64_t n) {
 }  // namespace
 
 Status HeadEmulatorOptions::validate() const {
-  if (Status s = canopen::check_node_id(node, "head emulator: options.node:"); !s) return s;
   const auto bad = [](std::string message) {
     return Status(make_error(ErrorCode::invalid_argument, std::move(message), "head emulator"));
   };
+  if (Status s = canopen::check_node_id(node, "options.node:"); !s) return bad(s.error().message);
   if (!std::isfinite(thermal.ambient_celsius) || thermal.ambient_celsius < -40 ||
       thermal.ambient_celsius > 100)
     return bad(fmt::format("options.thermal.ambient_celsius = {}: must be in -40..100",
