@@ -36,7 +36,7 @@ gtest_discover_tests(scan_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIME
 
 # `seamtrack calibrate` end to end on the virtual cell: profile mode on the small plate in the
 # default suite (about 20 s); the dirty plate, the large plate and image mode labelled slow.
-foreach(suite calibrate calibrate_slow)
+foreach(suite calibrate calibrate_slow profilometer_cell)
   add_executable(${suite}_tests integration/${suite}_test.cpp)
   target_include_directories(${suite}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/integration
     ${CMAKE_CURRENT_SOURCE_DIR})
@@ -51,6 +51,9 @@ foreach(suite calibrate calibrate_slow)
 endforeach()
 gtest_discover_tests(calibrate_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 gtest_discover_tests(calibrate_slow_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 1800)
+# The laser-profilometer plugin on the virtual cell: one fake GigE Vision camera at a time.
+gtest_discover_tests(profilometer_cell_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS slow TIMEOUT 1800 RESOURCE_LOCK aravis_fake_camera)
 
 # yrc-sim answers a client that shares no code with ours: tests/yaskawa/hses_peer.py, written in
 # Python from the HSES tables, reads status and position and writes and reads back P005; once
@@ -86,6 +89,8 @@ foreach(plugin ${plain_plugins} fixture-robot fixture-sensor fixture-optimiser)
   add_test(NAME conformance.${plugin}
            COMMAND seamtrack plugins --check $<TARGET_FILE:${plugin}>)
 endforeach()
+# The fake GigE Vision camera holds the GVCP port: one at a time.
+set_tests_properties(conformance.laser-profilometer PROPERTIES RESOURCE_LOCK aravis_fake_camera)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cone-plate-params.yaml "plate: cone-plate-small\n")
 add_test(NAME conformance.cone-plate
          COMMAND seamtrack plugins --check $<TARGET_FILE:cone-plate>

@@ -9,3 +9,14 @@ seamtrack_add_plugin(laser-profilometer SOURCES laser_profilometer.cpp)
 target_link_libraries(laser-profilometer PRIVATE laser-profilometer-camera laser-head-client
                       laser-head-emulator seamtrack::can seamtrack::gpio line-extraction
                       seamtrack-virtual)
+
+if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
+  add_executable(laser_profilometer_tests tests/laser_profilometer_test.cpp)
+  target_link_libraries(laser_profilometer_tests PRIVATE seamtrack_host yaml-cpp GTest::gtest_main)
+  target_compile_definitions(laser_profilometer_tests PRIVATE
+    LASER_PROFILOMETER_PLUGIN="$<TARGET_FILE:laser-profilometer>")
+  add_dependencies(laser_profilometer_tests laser-profilometer)
+  # One fake camera per host at a time (its GVCP port).
+  gtest_discover_tests(laser_profilometer_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES RESOURCE_LOCK aravis_fake_camera TIMEOUT 60)
+endif()

@@ -77,6 +77,12 @@ constexpr ParamSpec kParams[] = {
                    "silence after which the head (or the host) switches the laser off"),
     param::number("over_temperature_c", "degC", 60.0, {20.0, 120.0},
                   "head temperature at which the laser goes off"),
+    param::string("virtual_fault", "none", "none|drop-frame|head-silent|over-temperature",
+                  "virtual cell only, for tests and drills: at exposure `virtual_fault_at`, the "
+                  "fake camera loses that frame, or the simulated head goes silent, or it "
+                  "overheats"),
+    param::integer("virtual_fault_at", "", 100, {0, 1000000000},
+                   "the exposure (counted from 0 since configure) at which the fault strikes"),
     // The fake camera's sensor, on the virtual cell.
     param::integer("width", "px", 1280, {16, 16384}, "fake camera: image width"),
     param::integer("height", "px", 1024, {16, 16384}, "fake camera: image height"),
@@ -129,17 +135,20 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
     auto heartbeat = params.get_integer("heartbeat_ms");
     auto heartbeat_timeout = params.get_integer("heartbeat_timeout_ms");
     auto over_temperature = params.get_number("over_temperature_c");
+    auto fault = params.get_string("virtual_fault");
+    auto fault_at = params.get_integer("virtual_fault_at");
     auto width = params.get_integer("width");
     auto height = params.get_integer("height");
     if (Status s = first_error(camera, can, bitrate, node, capture, trigger, chip, out, in, rate,
-                               pulse, exposure, power, roi_x, roi_y, roi_w, roi_h, packet_size, frame_timeout,
-                               heartbeat, heartbeat_timeout, over_temperature, width, height);
+                               pulse, exposure, power, roi_x, roi_y, roi_w, roi_h, packet_size,
+                               frame_timeout, heartbeat, heartbeat_timeout, over_temperature, fault,
+                               fault_at, width, height);
         !s)
       return s;
     if (*heartbeat_timeout <= 2 * *heartbeat)
-      return refuse(fmt::format(
-          "heartbeat_timeout_ms is {}: it must exceed two heartbeat periods ({} ms)",
-          *heartbeat_timeout, 2 * *heartbeat));
+      return refuse(
+          fmt::format("heartbeat_timeout_ms is {}: it must exceed two heartbeat periods ({} ms)",
+                      *heartbeat_timeout, 2 * *heartbeat));
     period_ = Duration(static_cast<std::int64_t>(1e9 / *rate));
     pulse_width_ = Duration(static_cast<std::int64_t>(*pulse * 1e3));
     if (pulse_width_ >= period_)
@@ -152,7 +161,8 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
     const bool fake_camera = *camera == "fake", simulated_head = *can == "simulated",
                simulated_trigger = *trigger == "simulated";
     if (fake_camera && !simulated_trigger)
-      return refuse("camera `fake` is exposed by the simulated trigger line: set trigger: simulated");
+      return refuse(
+          "camera `fake` is exposed by the simulated trigger line: set trigger: simulated");
     if ((fake_camera || simulated_head) && !world_) {
       // Alone (the conformance kit, a bench): a world of its own, in real time.
       auto own = virtual_cell::World::create(virtual_cell::WorldConfig{});
@@ -162,6 +172,13 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
       log().info("no world configured: the fake camera looks at '{}' from a fixed pose",
                  world_->scene().name());
     }
+    if (*fault == "drop-frame" && !fake_camera)
+      return refuse("virtual_fault `drop-frame` needs the fake camera (camera: fake)");
+    if ((*fault == "head-silent" || *fault == "over-temperature") && !simulated_head)
+      return refuse(
+          fmt::format("virtual_fault `{}` needs the simulated head (can: simulated)", *fault));
+    fault_ = *fault == "none" ? std::string() : *fault;
+    fault_at_ = static_cast<std::uint64_t>(*fault_at);
     virtual_ = std::make_unique<VirtualHardware>();
 
     // The trigger first: the fake camera attaches to it.
@@ -198,9 +215,9 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
       virtual_->optics =
           std::make_unique<virtual_cell::VirtualHead>(world_, settings, "laser-profilometer");
       VirtualHardware* hardware = virtual_.get();
-      auto fake = lp::FakeCamera::start(
-          *clock_, [hardware](std::uint64_t frame_id, Timestamp trigger_time,
-                              std::span<std::uint8_t> pixels, int w, int h) {
+      auto fake =
+          lp::FakeCamera::start(*clock_, [hardware](std::uint64_t frame_id, Timestamp trigger_time,
+                                                    std::span<std::uint8_t> pixels, int w, int h) {
             std::lock_guard lock(hardware->optics_mutex);
             const auto& camera = hardware->optics->camera();
             if (w == camera.width && h == camera.height)
@@ -209,6 +226,7 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
       if (!fake) return fake.error().with_source("camera");
       virtual_->camera = std::move(fake).value();
       virtual_->camera->attach(*simulated_line_);
+      if (fault_ == "drop-frame") virtual_->camera->drop_frame_of_trigger(fault_at_);
       camera_options.device = virtual_->camera->device_id();
       if (camera_options.packet_size == 0) camera_options.packet_size = 8192;
       // The fake camera's sensor is larger than the virtual head's: the frames are its size.
@@ -221,7 +239,8 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
     settings.trigger = lp::TriggerMode::line;
     settings.exposure_us = *exposure;
     settings.roi = roi;
-    if (Status s = camera_->configure(settings); !s) return std::move(s).error().with_source("camera");
+    if (Status s = camera_->configure(settings); !s)
+      return std::move(s).error().with_source("camera");
     if (auto accepted = camera_->read_back(); accepted && !fake_camera) {
       image_width_ = accepted->roi.x + accepted->roi.width;
       image_height_ = accepted->roi.y + accepted->roi.height;
@@ -265,13 +284,14 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
       if (!serial) return serial.error().with_source("can");
       channel = std::move(serial).value();
     } else {
-      return refuse(fmt::format(
-          "can is `{}`: use socketcan:IFACE, slcan:DEVICE or simulated", *can));
+      return refuse(
+          fmt::format("can is `{}`: use socketcan:IFACE, slcan:DEVICE or simulated", *can));
     }
     if (!capture->empty()) {
       auto writer = io::CanPcapWriter::create(*capture);
       if (!writer) return writer.error().with_source("capture");
-      channel = std::make_unique<io::CapturingCanChannel>(std::move(channel), std::move(writer).value());
+      channel =
+          std::make_unique<io::CapturingCanChannel>(std::move(channel), std::move(writer).value());
     }
     channel_ = std::move(channel);
     laser_head::HeadClientOptions client;
@@ -286,14 +306,14 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
     head_ = std::move(head).value();
     if (Status s = head_->boot(); !s) return s;
     head_->start_thread();
-    if (Status s = first_error(head_->set_over_temperature_limit(*over_temperature),
-                               head_->set_laser_power(static_cast<int>(*power)),
-                               head_->set_exposure(std::chrono::microseconds(
-                                   static_cast<std::int64_t>(*exposure))));
+    if (Status s = first_error(
+            head_->set_over_temperature_limit(*over_temperature),
+            head_->set_laser_power(static_cast<int>(*power)),
+            head_->set_exposure(std::chrono::microseconds(static_cast<std::int64_t>(*exposure))));
         !s)
       return s;
-    log().info("camera {}, head 0x{:02x} over {}, trigger {}, {} Hz", camera_->describe(),
-               *node, channel_->describe(), trigger_->describe(), *rate);
+    log().info("camera {}, head 0x{:02x} over {}, trigger {}, {} Hz", camera_->describe(), *node,
+               channel_->describe(), trigger_->describe(), *rate);
     return {};
   }
 
@@ -338,7 +358,10 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
       if (fire) {
         if (Status s = fire_trigger(); !s) return s.error();
       }
-      const Timestamp wait_until = std::min(deadline, Timestamp::now() + frame_timeout_);
+      // The first frame after a start also waits for the stream to be up (a second at most).
+      const Duration allowance =
+          frames_ == 0 ? std::max<Duration>(frame_timeout_, 1s) : frame_timeout_;
+      const Timestamp wait_until = std::min(deadline, Timestamp::now() + allowance);
       auto frame = camera_->next_frame(wait_until);
       if (!frame) {
         set_error(frame.error().message);
@@ -398,7 +421,9 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
     if (trigger_) report.missed_edges = trigger_->counters().lost;
     if (head_) {
       const laser_head::HeadReport head = head_->report();
-      report.laser_on = head.laser_on();
+      // In its error state the client has switched the laser off (and stopped the heartbeat
+      // the head's interlock needs), whatever the last status said.
+      report.laser_on = head.laser_on() && head.state != laser_head::ClientState::error;
       report.head_state =
           head.head_state ? std::string(canopen::to_string(*head.head_state)) : std::string("-");
       if (auto t = head.temperature_celsius()) report.head_temperature_c = *t;
@@ -418,6 +443,11 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
     next_due_ = std::max(next_due_ + period_, clock_->now());
     if (const Duration wait = next_due_ - clock_->now(); wait > Duration::zero())
       clock_->sleep_for(wait);
+    if (triggers_ == fault_at_ && virtual_ && virtual_->head) {
+      if (fault_ == "head-silent") virtual_->head->set_faults({.mute = true});
+      if (fault_ == "over-temperature")
+        virtual_->head->set_faults({.forced_temperature_celsius = 95.0});
+    }
     auto rising = trigger_->pulse(pulse_width_);
     if (!rising) return rising.error();
     Timestamp stamp = *rising;
@@ -427,9 +457,9 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
         auto edge = trigger_->wait_edge(clock_->now() + 10 * period_);
         if (!edge) return edge.error();
         if (!*edge)
-          return make_error(ErrorCode::unavailable,
-                            fmt::format("{}: the trigger input saw no edge of the pulse",
-                                        trigger_->describe()));
+          return make_error(
+              ErrorCode::unavailable,
+              fmt::format("{}: the trigger input saw no edge of the pulse", trigger_->describe()));
         if ((*edge)->type == io::EdgeType::rising) {
           stamp = (*edge)->time;
           (void)trigger_->wait_edge(clock_->now());  // the falling edge, if it is there
@@ -478,6 +508,8 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
   std::deque<PendingTrigger> pending_;
   std::atomic<std::uint64_t> triggers_ = 0, frames_ = 0, dropped_ = 0, unmatched_ = 0;
   int image_width_ = 0, image_height_ = 0;
+  std::string fault_;  // virtual_fault, empty for none
+  std::uint64_t fault_at_ = 0;
   mutable std::mutex health_mutex_;
   std::string error_;
 };

@@ -1,0 +1,147 @@
+// The laser-profilometer plugin through the host, on its simulated hardware (the fake GigE Vision
+// camera, the simulated head on a socketpair, the simulated trigger line), without a world: the
+// plugin's own, on the system clock. Profiles, lost frames, and the laser's safety rules.
+#include <chrono>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include "seamtrack/host/instance.hpp"
+#include "seamtrack/host/manifest.hpp"
+#include "seamtrack/sdk.hpp"
+
+namespace seamtrack::host {
+namespace {
+
+using namespace std::chrono_literals;
+
+class LaserProfilometer : public ::testing::Test {
+ protected:
+  // Configured and active, with `params` (YAML flow map) over the defaults.
+  void start(const std::string& params) {
+    auto library = PluginLibrary::open(LASER_PROFILOMETER_PLUGIN);
+    ASSERT_TRUE(library.ok()) << library.error().what();
+    std::vector<Diagnostic> diagnostics;
+    const ParamSet resolved =
+        validate_params(YAML::Load(params), (*library)->info(), "params", {}, diagnostics);
+    ASSERT_TRUE(diagnostics.empty()) << diagnostics.front().message;
+    auto instance = instantiate<SensorInstance>(*library, "head");
+    ASSERT_TRUE(instance.ok()) << instance.error().what();
+    sensor_ = std::move(instance).value();
+    const Status configured = sensor_->configure(resolved);
+    ASSERT_TRUE(configured.ok()) << configured.error().what();
+    const Status activated = sensor_->activate();
+    ASSERT_TRUE(activated.ok()) << activated.error().what();
+  }
+  SensorHealthReport health() const {
+    const SensorHealth* h = sensor_->capability<SensorHealth>();
+    EXPECT_NE(h, nullptr);
+    return h ? h->health() : SensorHealthReport{};
+  }
+  std::unique_ptr<SensorInstance> sensor_;
+};
+
+TEST_F(LaserProfilometer, DeliversProfilesStampedWithTheirTriggerEdgesInOrder) {
+  start("{ frame_rate_hz: 100 }");
+  std::vector<Profile> profiles;
+  for (int k = 0; k < 8; ++k) {
+    auto p = sensor_->next_profile(2s);
+    ASSERT_TRUE(p.ok()) << p.error().what();
+    profiles.push_back(std::move(p).value());
+  }
+  for (std::size_t k = 0; k < profiles.size(); ++k) {
+    EXPECT_EQ(profiles[k].frame_id, k);
+    // The fixed pose looks at the default scene: the line crosses most of the image.
+    EXPECT_GT(profiles[k].points.size(), 600u) << "frame " << k;
+    if (k > 0) {
+      const auto spacing = profiles[k].trigger_time - profiles[k - 1].trigger_time;
+      EXPECT_GE(spacing, 10ms - 100us) << "frame " << k;  // one period at 100 Hz
+    }
+  }
+  const SensorHealthReport h = health();
+  EXPECT_EQ(h.frames, 8u);
+  EXPECT_EQ(h.triggers, 8u);
+  EXPECT_EQ(h.dropped_frames, 0u);
+  EXPECT_TRUE(h.laser_on);
+  EXPECT_EQ(h.head_state, "operational");
+  EXPECT_GT(h.head_temperature_c, 10.0);
+  EXPECT_LT(h.head_temperature_c, 60.0);
+  EXPECT_TRUE(h.error.empty()) << h.error;
+
+  ASSERT_TRUE(sensor_->deactivate().ok());
+  // The status TPDO that follows the switch-off says so.
+  for (int i = 0; i < 100 && health().laser_on; ++i) std::this_thread::sleep_for(5ms);
+  EXPECT_FALSE(health().laser_on);
+}
+
+// Frame 3 never arrives. The next frame is trigger 4's: its profile carries trigger 4's time,
+// which came a frame timeout later than trigger 2's (a mismatch would show one period).
+TEST_F(LaserProfilometer, ALostFrameIsReportedAndNeverPairedWithAnotherTriggersTime) {
+  start(
+      "{ frame_rate_hz: 100, frame_timeout_ms: 150, virtual_fault: drop-frame, "
+      "virtual_fault_at: 3 }");
+  std::vector<Profile> profiles;
+  for (int k = 0; k < 5; ++k) {
+    auto p = sensor_->next_profile(2s);
+    ASSERT_TRUE(p.ok()) << p.error().what();
+    profiles.push_back(std::move(p).value());
+  }
+  std::vector<std::uint64_t> ids;
+  for (const Profile& p : profiles) ids.push_back(p.frame_id);
+  EXPECT_EQ(ids, (std::vector<std::uint64_t>{0, 1, 2, 4, 5}));
+  EXPECT_LT(profiles[2].trigger_time - profiles[1].trigger_time, 100ms);
+  EXPECT_GE(profiles[3].trigger_time - profiles[2].trigger_time, 150ms);
+  EXPECT_LT(profiles[4].trigger_time - profiles[3].trigger_time, 100ms);
+  const SensorHealthReport h = health();
+  EXPECT_EQ(h.dropped_frames, 1u);
+  EXPECT_EQ(h.frames, 5u);
+  EXPECT_EQ(h.triggers, 6u);
+}
+
+// The head goes silent (a cut cable, hung firmware) or overheats: the laser goes off and the
+// sensor stops with a message naming the head.
+void expect_stop(SensorInstance& sensor, const SensorHealth& health, std::string_view why) {
+  std::optional<Error> error;
+  for (int k = 0; k < 400 && !error; ++k) {
+    auto p = sensor.next_profile(2s);
+    if (!p) error = p.error();
+  }
+  ASSERT_TRUE(error.has_value()) << "the sensor kept delivering profiles";
+  EXPECT_NE(error->what().find("laser head 0x21"), std::string::npos) << error->what();
+  EXPECT_NE(error->what().find(why), std::string::npos) << error->what();
+  const SensorHealthReport h = health.health();
+  EXPECT_FALSE(h.laser_on);
+  EXPECT_NE(h.error.find(why), std::string::npos) << h.error;
+}
+
+TEST_F(LaserProfilometer, HeadSilenceSwitchesTheLaserOffAndStopsTheSensor) {
+  start("{ frame_rate_hz: 200, virtual_fault: head-silent, virtual_fault_at: 5 }");
+  expect_stop(*sensor_, *sensor_->capability<SensorHealth>(), "no heartbeat");
+}
+
+TEST_F(LaserProfilometer, OverTemperatureSwitchesTheLaserOffAndStopsTheSensor) {
+  start("{ frame_rate_hz: 200, virtual_fault: over-temperature, virtual_fault_at: 5 }");
+  expect_stop(*sensor_, *sensor_->capability<SensorHealth>(), "temperature");
+}
+
+TEST_F(LaserProfilometer, FaultsNeedTheSimulatedHardware) {
+  auto library = PluginLibrary::open(LASER_PROFILOMETER_PLUGIN);
+  ASSERT_TRUE(library.ok());
+  std::vector<Diagnostic> diagnostics;
+  const ParamSet resolved = validate_params(
+      YAML::Load("{ camera: 192.0.2.1, trigger: gpiod, virtual_fault: drop-frame }"),
+      (*library)->info(), "params", {}, diagnostics);
+  ASSERT_TRUE(diagnostics.empty());
+  auto instance = instantiate<SensorInstance>(*library, "head");
+  ASSERT_TRUE(instance.ok());
+  const Status s = (*instance)->configure(resolved);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("needs the fake camera"), std::string::npos)
+      << s.error().message;
+}
+
+}  // namespace
+}  // namespace seamtrack::host
