@@ -62,7 +62,8 @@ struct AravisCamera::State {
   FrameIdTracker ids;
   std::uint64_t incomplete_pending = 0;  // since the last delivered frame
   std::uint64_t dropped_pending = 0;
-  mutable std::mutex mutex;  // counters
+  // Guards the counters and the pool pointer: counters() may be called from any thread.
+  mutable std::mutex mutex;
   CameraCounters counters;
   std::uint64_t underruns_before = 0;  // of earlier streams
 
@@ -356,6 +357,7 @@ Status AravisCamera::start() {
   s.dropped_pending = 0;
   arv_camera_start_acquisition(s.camera, &error);
   if (error) return s.feature_error(error, "AcquisitionStart", "execute");
+  std::lock_guard lock(s.mutex);
   s.pool = std::move(pool);
   return {};
 }
@@ -367,11 +369,13 @@ Status AravisCamera::stop() {
   arv_camera_stop_acquisition(s.camera, &error);
   guint64 completed = 0, failures = 0, underruns = 0;
   arv_stream_get_statistics(s.pool->stream(), &completed, &failures, &underruns);
+  std::shared_ptr<StreamPool> pool;
   {
-    std::lock_guard lock(s.mutex);
+    std::lock_guard lock(s.mutex);  // counters() reads the pool from other threads
     s.underruns_before += underruns;
+    pool = std::move(s.pool);
   }
-  s.pool.reset();  // the stream goes when the last Frame holding one of its buffers does
+  pool.reset();  // the stream goes when the last Frame holding one of its buffers does
   if (error) return s.feature_error(error, "AcquisitionStop", "execute");
   return {};
 }

@@ -91,7 +91,8 @@ class Frame {
   void* buffer_ = nullptr;
 };
 
-// A camera's lifecycle: configure (while stopped), start, next_frame…, stop. One thread at a time.
+// A camera's lifecycle: configure (while stopped), start, next_frame…, stop, from one thread at a
+// time; counters() may be called from any thread.
 class Camera {
  public:
   virtual ~Camera() = default;

@@ -9,11 +9,11 @@
 namespace seamtrack::laser_profilometer {
 namespace {
 
-TEST(CameraSettings, DefaultsAreValid) {
+TEST(LaserCameraSettings, DefaultsAreValid) {
   EXPECT_TRUE(CameraSettings{}.validate().ok());
 }
 
-TEST(CameraSettings, EachRuleNamesItsField) {
+TEST(LaserCameraSettings, EachRuleNamesItsField) {
   auto message = [](CameraSettings s) { return s.validate().error().message; };
   CameraSettings s;
   s.exposure_us = 0;
@@ -83,7 +83,7 @@ class CountingPool final : public Frame::Pool {
   void* last = nullptr;
 };
 
-TEST(Frame, ItsBufferGoesBackOnceOnReleaseOrDestruction) {
+TEST(LaserCameraFrame, ItsBufferGoesBackOnceOnReleaseOrDestruction) {
   auto pool = std::make_shared<CountingPool>();
   int a = 0;
   int b = 0;

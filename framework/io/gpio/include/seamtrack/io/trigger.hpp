@@ -40,7 +40,8 @@ struct TriggerCounters {
 };
 
 // One output and one input (either may be absent on a backend that is configured without it).
-// One thread pulses and waits at a time; fd() may be polled from an event loop.
+// One thread pulses and waits at a time; fd() may be polled from an event loop, counters() read
+// from any thread.
 class TriggerLine {
  public:
   virtual ~TriggerLine() = default;
