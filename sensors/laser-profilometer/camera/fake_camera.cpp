@@ -1,6 +1,9 @@
 #include "fake_camera.hpp"
 
+#include <arpa/inet.h>
 #include <arv.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <condition_variable>
@@ -27,6 +30,27 @@ Error xml_error(std::string_view missing) {
                                 arv_get_major_version(), arv_get_minor_version(),
                                 arv_get_micro_version(), missing),
                     std::string(kSource));
+}
+
+constexpr std::uint16_t kGvcpPort = 3956;
+
+// Whether UDP `address`:3956 can be bound without SO_REUSEADDR: it cannot while any socket
+// (another fake camera's, with or without SO_REUSEADDR) holds it. Errors other than "in use"
+// are left to the camera to report.
+bool gvcp_port_free(const std::string& address) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return true;
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(kGvcpPort);
+  if (::inet_pton(AF_INET, address.c_str(), &a.sin_addr) != 1) {
+    ::close(fd);
+    return true;
+  }
+  const bool in_use =
+      ::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0 && errno == EADDRINUSE;
+  ::close(fd);
+  return !in_use;
 }
 
 }  // namespace
@@ -167,6 +191,17 @@ Result<std::unique_ptr<FakeCamera>> FakeCamera::start(Clock& clock, FrameRendere
   if (!renderer)
     return make_error(ErrorCode::invalid_argument, "no renderer: the camera has nothing to show",
                       std::string(kSource));
+  const Timestamp give_up = Timestamp::now() + options.port_wait;
+  while (!gvcp_port_free(options.interface_address)) {
+    if (Timestamp::now() >= give_up)
+      return make_error(
+          ErrorCode::unavailable,
+          fmt::format("cannot start the fake GigE Vision camera {}: UDP {}:{} (GVCP) is in use, by "
+                      "another fake camera or GigE Vision program on this host; one at a time",
+                      options.serial, options.interface_address, kGvcpPort),
+          std::string(kSource));
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
   auto state = std::make_unique<State>();
   state->clock = &clock;
   state->renderer = std::move(renderer);
@@ -202,9 +237,8 @@ Result<std::unique_ptr<FakeCamera>> FakeCamera::start(Clock& clock, FrameRendere
   if (!state->gv || !arv_gv_fake_camera_is_running(state->gv))
     return make_error(
         ErrorCode::unavailable,
-        fmt::format("cannot start the fake GigE Vision camera {} on {}: the GVCP port "
-                    "(3956) is taken (another fake camera on this host?) or the "
-                    "address is not local",
+        fmt::format("cannot start the fake GigE Vision camera {} on {}: is the address one "
+                    "of this host's?",
                     options.serial, options.interface_address),
         std::string(kSource));
   state->fake = arv_gv_fake_camera_get_fake_camera(state->gv);

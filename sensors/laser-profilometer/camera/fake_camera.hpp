@@ -39,6 +39,10 @@ struct FakeCameraOptions {
   // How often the camera's thread looks for a trigger (arv_fake_camera_set_trigger_frequency): the
   // latency from edge to exposure is up to one period. Aravis' default is 25 Hz (40 ms).
   double trigger_poll_hz = 1000;
+  // Aravis binds the GVCP port (3956) with SO_REUSEADDR, so a second fake camera on the host
+  // starts "fine" and the two then answer each other's clients. start() therefore checks that the
+  // port is free, waiting up to this long for another process's camera to go (0: fail at once).
+  Duration port_wait = Duration(0);
 };
 
 struct FakeCameraCounters {
@@ -53,7 +57,7 @@ struct FakeCameraCounters {
 class FakeCamera {
  public:
   // Starts the camera's GVCP/GVSP thread on `interface_address`. `clock` (free-run stamps) must
-  // outlive the camera. Fails when the GVCP port is taken (one fake camera per host at a time).
+  // outlive the camera. Fails when the GVCP port stays taken (one fake camera per host at a time).
   static Result<std::unique_ptr<FakeCamera>> start(Clock& clock, FrameRenderer renderer,
                                                    FakeCameraOptions options = {});
   ~FakeCamera();  // detaches from the line, stops the thread

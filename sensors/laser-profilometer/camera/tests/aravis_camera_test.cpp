@@ -56,6 +56,13 @@ void draw(std::uint64_t frame_id, Timestamp trigger_time, std::span<std::uint8_t
   return ::testing::AssertionSuccess();
 }
 
+// Another build tree's camera tests may hold the GVCP port for a while: wait for it.
+FakeCameraOptions shared_host() {
+  FakeCameraOptions o;
+  o.port_wait = 20s;
+  return o;
+}
+
 CameraSettings triggered() {
   CameraSettings s;
   s.trigger = TriggerMode::line;
@@ -71,7 +78,7 @@ class AravisCameraTest : public ::testing::Test {
     auto l = io::SimulatedTriggerLine::create(system_clock());
     ASSERT_TRUE(l.ok());
     line = std::move(l).value();
-    auto f = FakeCamera::start(system_clock(), draw);
+    auto f = FakeCamera::start(system_clock(), draw, shared_host());
     ASSERT_TRUE(f.ok()) << f.error().what();
     fake = std::move(f).value();
     fake->attach(*line);
@@ -324,7 +331,7 @@ TEST(FakeCameraOnSimulatedTime, FramesCarryTheSimulatedEdgeTime) {
   ManualClock clock;
   auto line = io::SimulatedTriggerLine::create(clock);
   ASSERT_TRUE(line.ok());
-  auto fake = FakeCamera::start(clock, draw);
+  auto fake = FakeCamera::start(clock, draw, shared_host());
   ASSERT_TRUE(fake.ok()) << fake.error().what();
   (*fake)->attach(**line);
   auto camera = AravisCamera::open({.device = (*fake)->address()});
@@ -341,6 +348,17 @@ TEST(FakeCameraOnSimulatedTime, FramesCarryTheSimulatedEdgeTime) {
     EXPECT_EQ(fired->ns(), 1'000'000'000 + (i + 1) * 10'000'000 + i * 100'000);
     EXPECT_TRUE(holds_drawn_image(**f));
   }
+}
+
+TEST(FakeCameraStart, ASecondCameraOnTheHostIsRefusedNamingThePort) {
+  auto first = FakeCamera::start(system_clock(), draw, shared_host());
+  ASSERT_TRUE(first.ok()) << first.error().what();
+  FakeCameraOptions o;
+  o.serial = "LASER02";
+  auto second = FakeCamera::start(system_clock(), draw, o);
+  ASSERT_FALSE(second.ok());
+  EXPECT_NE(second.error().message.find("127.0.0.1:3956 (GVCP) is in use"), std::string::npos)
+      << second.error().what();
 }
 
 TEST(AravisCameraOpen, AnUnknownDeviceIsNamedInTheError) {
