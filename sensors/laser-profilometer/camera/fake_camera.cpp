@@ -2,7 +2,9 @@
 
 #include <arpa/inet.h>
 #include <arv.h>
+#include <fcntl.h>
 #include <netinet/in.h>
+#include <sys/file.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -108,9 +110,12 @@ struct FakeCamera::State {
   std::thread::id scratch_thread;  // filling a dropped frame's buffer: do not draw
   FakeCameraCounters counters;
 
+  int lock_fd = -1;  // the host-wide turn (flock), held for the camera's lifetime
+
   ~State() {
     if (gv) g_object_unref(gv);  // stops the camera's thread before the rest goes
     if (!xml_path.empty()) ::unlink(xml_path.c_str());
+    if (lock_fd >= 0) ::close(lock_fd);  // releases the flock
   }
 
   static void fill(ArvBuffer* buffer, void* data, guint32 /*exposure_us*/, guint32 /*gain*/,
@@ -191,18 +196,29 @@ Result<std::unique_ptr<FakeCamera>> FakeCamera::start(Clock& clock, FrameRendere
   if (!renderer)
     return make_error(ErrorCode::invalid_argument, "no renderer: the camera has nothing to show",
                       std::string(kSource));
+  // Fake cameras of this library take turns through a lock file (released by the kernel when a
+  // process dies), so two test runs never race between the port check and the bind; the port
+  // check catches every other holder (arv-fake-gv-camera, another program).
   const Timestamp give_up = Timestamp::now() + options.port_wait;
-  while (!gvcp_port_free(options.interface_address)) {
+  const std::string lock_path =
+      fmt::format("/tmp/seamtrack-fake-camera-{}.lock", options.interface_address);
+  const int lock_fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+  if (lock_fd < 0)
+    return make_error(ErrorCode::io,
+                      fmt::format("cannot open {}: {}", lock_path, std::strerror(errno)),
+                      std::string(kSource));
+  auto state = std::make_unique<State>();
+  state->lock_fd = lock_fd;
+  while (::flock(lock_fd, LOCK_EX | LOCK_NB) != 0 || !gvcp_port_free(options.interface_address)) {
     if (Timestamp::now() >= give_up)
       return make_error(
           ErrorCode::unavailable,
           fmt::format("cannot start the fake GigE Vision camera {}: UDP {}:{} (GVCP) is in use, by "
-                      "another fake camera or GigE Vision program on this host; one at a time",
+                      "another fake camera or GigE Vision program on this host (one at a time)",
                       options.serial, options.interface_address, kGvcpPort),
           std::string(kSource));
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  auto state = std::make_unique<State>();
   state->clock = &clock;
   state->renderer = std::move(renderer);
   state->options = options;

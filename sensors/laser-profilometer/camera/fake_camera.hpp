@@ -40,8 +40,10 @@ struct FakeCameraOptions {
   // latency from edge to exposure is up to one period. Aravis' default is 25 Hz (40 ms).
   double trigger_poll_hz = 1000;
   // Aravis binds the GVCP port (3956) with SO_REUSEADDR, so a second fake camera on the host
-  // starts "fine" and the two then answer each other's clients. start() therefore checks that the
-  // port is free, waiting up to this long for another process's camera to go (0: fail at once).
+  // starts "fine" and the two then answer each other's clients. start() therefore takes a turn
+  // (flock on /tmp/seamtrack-fake-camera-<address>.lock, held while the camera lives) and checks
+  // that the port is free, waiting up to this long for another process's camera to go (0: fail
+  // at once).
   Duration port_wait = Duration(0);
 };
 
