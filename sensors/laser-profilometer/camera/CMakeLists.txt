@@ -16,5 +16,5 @@ if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
   target_link_libraries(camera_tests PRIVATE laser-profilometer-camera GTest::gtest_main)
   # One fake camera per host at a time (the GVCP port): the tests never run in parallel.
   gtest_discover_tests(camera_tests DISCOVERY_TIMEOUT 60
-                       PROPERTIES RESOURCE_LOCK aravis_fake_camera TIMEOUT 60)
+                       PROPERTIES RESOURCE_LOCK aravis_fake_camera TIMEOUT 120)
 endif()

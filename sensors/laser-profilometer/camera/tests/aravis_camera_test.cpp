@@ -59,7 +59,7 @@ void draw(std::uint64_t frame_id, Timestamp trigger_time, std::span<std::uint8_t
 // Another build tree's camera tests may hold the GVCP port for a while: wait for it.
 FakeCameraOptions shared_host() {
   FakeCameraOptions o;
-  o.port_wait = 20s;
+  o.port_wait = 60s;
   return o;
 }
 
