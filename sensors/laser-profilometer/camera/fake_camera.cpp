@@ -1,6 +1,11 @@
 #include "fake_camera.hpp"
 
+#include <arpa/inet.h>
 #include <arv.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <sys/file.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <condition_variable>
@@ -27,6 +32,27 @@ Error xml_error(std::string_view missing) {
                                 arv_get_major_version(), arv_get_minor_version(),
                                 arv_get_micro_version(), missing),
                     std::string(kSource));
+}
+
+constexpr std::uint16_t kGvcpPort = 3956;
+
+// Whether UDP `address`:3956 can be bound without SO_REUSEADDR: it cannot while any socket
+// (another fake camera's, with or without SO_REUSEADDR) holds it. Errors other than "in use"
+// are left to the camera to report.
+bool gvcp_port_free(const std::string& address) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return true;
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(kGvcpPort);
+  if (::inet_pton(AF_INET, address.c_str(), &a.sin_addr) != 1) {
+    ::close(fd);
+    return true;
+  }
+  const bool in_use =
+      ::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0 && errno == EADDRINUSE;
+  ::close(fd);
+  return !in_use;
 }
 
 }  // namespace
@@ -84,9 +110,12 @@ struct FakeCamera::State {
   std::thread::id scratch_thread;  // filling a dropped frame's buffer: do not draw
   FakeCameraCounters counters;
 
+  int lock_fd = -1;  // the host-wide turn (flock), held for the camera's lifetime
+
   ~State() {
     if (gv) g_object_unref(gv);  // stops the camera's thread before the rest goes
     if (!xml_path.empty()) ::unlink(xml_path.c_str());
+    if (lock_fd >= 0) ::close(lock_fd);  // releases the flock
   }
 
   static void fill(ArvBuffer* buffer, void* data, guint32 /*exposure_us*/, guint32 /*gain*/,
@@ -167,7 +196,29 @@ Result<std::unique_ptr<FakeCamera>> FakeCamera::start(Clock& clock, FrameRendere
   if (!renderer)
     return make_error(ErrorCode::invalid_argument, "no renderer: the camera has nothing to show",
                       std::string(kSource));
+  // Fake cameras of this library take turns through a lock file (released by the kernel when a
+  // process dies), so two test runs never race between the port check and the bind; the port
+  // check catches every other holder (arv-fake-gv-camera, another program).
+  const Timestamp give_up = Timestamp::now() + options.port_wait;
+  const std::string lock_path =
+      fmt::format("/tmp/seamtrack-fake-camera-{}.lock", options.interface_address);
+  const int lock_fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+  if (lock_fd < 0)
+    return make_error(ErrorCode::io,
+                      fmt::format("cannot open {}: {}", lock_path, std::strerror(errno)),
+                      std::string(kSource));
   auto state = std::make_unique<State>();
+  state->lock_fd = lock_fd;
+  while (::flock(lock_fd, LOCK_EX | LOCK_NB) != 0 || !gvcp_port_free(options.interface_address)) {
+    if (Timestamp::now() >= give_up)
+      return make_error(
+          ErrorCode::unavailable,
+          fmt::format("cannot start the fake GigE Vision camera {}: UDP {}:{} (GVCP) is in use, by "
+                      "another fake camera or GigE Vision program on this host (one at a time)",
+                      options.serial, options.interface_address, kGvcpPort),
+          std::string(kSource));
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
   state->clock = &clock;
   state->renderer = std::move(renderer);
   state->options = options;
@@ -202,9 +253,8 @@ Result<std::unique_ptr<FakeCamera>> FakeCamera::start(Clock& clock, FrameRendere
   if (!state->gv || !arv_gv_fake_camera_is_running(state->gv))
     return make_error(
         ErrorCode::unavailable,
-        fmt::format("cannot start the fake GigE Vision camera {} on {}: the GVCP port "
-                    "(3956) is taken (another fake camera on this host?) or the "
-                    "address is not local",
+        fmt::format("cannot start the fake GigE Vision camera {} on {}: is the address one "
+                    "of this host's?",
                     options.serial, options.interface_address),
         std::string(kSource));
   state->fake = arv_gv_fake_camera_get_fake_camera(state->gv);
