@@ -215,14 +215,17 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
       virtual_->optics =
           std::make_unique<virtual_cell::VirtualHead>(world_, settings, "laser-profilometer");
       VirtualHardware* hardware = virtual_.get();
-      auto fake =
-          lp::FakeCamera::start(*clock_, [hardware](std::uint64_t frame_id, Timestamp trigger_time,
-                                                    std::span<std::uint8_t> pixels, int w, int h) {
-            std::lock_guard lock(hardware->optics_mutex);
-            const auto& camera = hardware->optics->camera();
-            if (w == camera.width && h == camera.height)
-              hardware->optics->render(trigger_time, frame_id, pixels);
-          });
+      auto draw = [hardware](std::uint64_t frame_id, Timestamp trigger_time,
+                             std::span<std::uint8_t> pixels, int w, int h) {
+        std::lock_guard lock(hardware->optics_mutex);
+        const auto& camera = hardware->optics->camera();
+        if (w == camera.width && h == camera.height)
+          hardware->optics->render(trigger_time, frame_id, pixels);
+      };
+      // One fake camera per host (its GVCP port): wait for another run's to finish.
+      lp::FakeCameraOptions fake_options;
+      fake_options.port_wait = 120s;
+      auto fake = lp::FakeCamera::start(*clock_, draw, fake_options);
       if (!fake) return fake.error().with_source("camera");
       virtual_->camera = std::move(fake).value();
       virtual_->camera->attach(*simulated_line_);
