@@ -119,14 +119,6 @@ Result<SlcanMessage> decode_frame(std::string_view line) {
   return m;
 }
 
-CanFrame error_frame(std::uint32_t classes) {
-  CanFrame f;
-  f.error = true;
-  f.id = classes;
-  f.len = CAN_ERR_DLC;
-  return f;
-}
-
 // `e<n><codes>` (the Linux driver's error report): each code a protocol or controller error.
 Result<SlcanMessage> decode_bus_error(std::string_view line) {
   if (line.size() < 2 || line[1] < '0' || line[1] > '9' ||
@@ -135,7 +127,7 @@ Result<SlcanMessage> decode_bus_error(std::string_view line) {
   SlcanMessage m;
   m.kind = SlcanMessage::Kind::bus_error;
   m.text = std::string(line.substr(1));
-  m.frame = error_frame(0);
+  m.frame = CanFrame::error_frame(0);
   CanFrame& f = m.frame;
   for (const char code : line.substr(2)) {
     switch (code) {
@@ -201,7 +193,7 @@ Result<SlcanMessage> decode_bus_state(std::string_view line) {
   } else if (line.size() != 2) {
     return bad_line(line, "a state report is s<state> or s<state><rx 3 digits><tx 3 digits>");
   }
-  m.frame = error_frame(0);
+  m.frame = CanFrame::error_frame(0);
   CanFrame& f = m.frame;
   const bool tx_side = !rx || *tx >= *rx;
   const bool rx_side = !rx || *rx >= *tx;

@@ -11,20 +11,7 @@ namespace seamtrack::io {
 namespace {
 
 CanFrame frame(std::uint32_t id, std::initializer_list<std::uint8_t> bytes, bool extended = false) {
-  CanFrame f;
-  f.id = id;
-  f.extended = extended;
-  f.len = static_cast<std::uint8_t>(bytes.size());
-  std::copy(bytes.begin(), bytes.end(), f.data.begin());
-  return f;
-}
-
-CanFrame error_frame(std::uint32_t classes) {
-  CanFrame f;
-  f.error = true;
-  f.id = classes;
-  f.len = CAN_ERR_DLC;
-  return f;
+  return CanFrame::data_frame(id, bytes, extended);
 }
 
 TEST(CanFdLengths, DlcTableIsTheStandardOne) {
@@ -70,7 +57,7 @@ TEST(CanValidate, NamesTheBrokenRule) {
   CanFrame classic = frame(0x1, {});
   classic.bitrate_switch = true;
   EXPECT_FALSE(validate(classic).ok());
-  CanFrame err = error_frame(CAN_ERR_BUSOFF);
+  CanFrame err = CanFrame::error_frame(CAN_ERR_BUSOFF);
   EXPECT_TRUE(validate(err).ok());
   err.fd = true;
   EXPECT_FALSE(validate(err).ok());
@@ -100,7 +87,7 @@ TEST(CanCodec, ClassicRecordLayoutIsStructCanFrame) {
   EXPECT_EQ((*remote)[4], 2);
   EXPECT_EQ((*remote)[8], 0);
 
-  auto err = encode_can_record(error_frame(CAN_ERR_BUSOFF));
+  auto err = encode_can_record(CanFrame::error_frame(CAN_ERR_BUSOFF));
   ASSERT_TRUE(err.ok());
   EXPECT_EQ((*err)[0], 0x40);
   EXPECT_EQ((*err)[3], 0x20);  // CAN_ERR_FLAG
@@ -127,7 +114,7 @@ TEST(CanCodec, FdRecordLayoutIsStructCanfdFrame) {
 
 TEST(CanCodec, RoundTripsEveryKind) {
   std::vector<CanFrame> frames{frame(0x000, {}), frame(0x7FF, {1, 2, 3, 4, 5, 6, 7, 8}),
-                               frame(0x1FFFFFFF, {0xAA}, true), error_frame(CAN_ERR_ACK)};
+                               frame(0x1FFFFFFF, {0xAA}, true), CanFrame::error_frame(CAN_ERR_ACK)};
   CanFrame rtr = frame(0x12345, {}, true);
   rtr.remote = true;
   rtr.len = 8;
@@ -213,14 +200,15 @@ TEST(CanFilterRules, InvertedFilterPassesEverythingElse) {
   EXPECT_FALSE(matches(f, frame(0x123, {})));
   EXPECT_TRUE(matches(f, frame(0x223, {})));
   EXPECT_FALSE(matches(f, frame(0x1FF, {}, true)));
-  EXPECT_FALSE(matches(f, error_frame(CAN_ERR_BUSOFF)));  // never error frames
+  EXPECT_FALSE(matches(f, CanFrame::error_frame(CAN_ERR_BUSOFF)));  // never error frames
 }
 
 TEST(CanFilterRules, DefaultsPassAllDataFramesAndNoErrorFrames) {
   const CanReceiveRules rules;
   EXPECT_TRUE(passes(rules, frame(0x7FF, {})));
   EXPECT_TRUE(passes(rules, frame(0x1FFFFFFF, {}, true)));
-  EXPECT_FALSE(passes(rules, error_frame(CAN_ERR_BUSOFF)));  // the default error mask is 0
+  EXPECT_FALSE(
+      passes(rules, CanFrame::error_frame(CAN_ERR_BUSOFF)));  // the default error mask is 0
   CanFrame fd = frame(0x1, {});
   fd.fd = true;
   EXPECT_FALSE(passes(rules, fd));  // 72-byte frames only with CAN_RAW_FD_FRAMES
@@ -231,17 +219,17 @@ TEST(CanFilterRules, DefaultsPassAllDataFramesAndNoErrorFrames) {
 TEST(CanFilterRules, ErrorMaskSelectsErrorClasses) {
   const std::vector<CanFilter> filters{CanFilter::standard(0x123)};
   // Verified on 6.1: BUSOFF delivered with the mask BUSOFF, ACK dropped.
-  EXPECT_TRUE(passes(filters, CAN_ERR_BUSOFF, error_frame(CAN_ERR_BUSOFF)));
-  EXPECT_FALSE(passes(filters, CAN_ERR_BUSOFF, error_frame(CAN_ERR_ACK)));
-  EXPECT_TRUE(passes(filters, CAN_ERR_MASK, error_frame(CAN_ERR_ACK | CAN_ERR_PROT)));
+  EXPECT_TRUE(passes(filters, CAN_ERR_BUSOFF, CanFrame::error_frame(CAN_ERR_BUSOFF)));
+  EXPECT_FALSE(passes(filters, CAN_ERR_BUSOFF, CanFrame::error_frame(CAN_ERR_ACK)));
+  EXPECT_TRUE(passes(filters, CAN_ERR_MASK, CanFrame::error_frame(CAN_ERR_ACK | CAN_ERR_PROT)));
   EXPECT_TRUE(passes(filters, CAN_ERR_BUSOFF, frame(0x123, {})));
   EXPECT_FALSE(passes(filters, CAN_ERR_MASK, frame(0x124, {})));
   // A data filter never lets an error frame through, even one with a matching "id".
-  EXPECT_FALSE(passes(std::vector<CanFilter>{{0, 0}}, 0, error_frame(CAN_ERR_BUSOFF)));
+  EXPECT_FALSE(passes(std::vector<CanFilter>{{0, 0}}, 0, CanFrame::error_frame(CAN_ERR_BUSOFF)));
   // A filter whose mask has CAN_ERR_FLAG is an error-class filter.
   const CanFilter err_filter{0, CAN_ERR_FLAG | CAN_ERR_ACK};
-  EXPECT_TRUE(matches(err_filter, error_frame(CAN_ERR_ACK)));
-  EXPECT_FALSE(matches(err_filter, error_frame(CAN_ERR_BUSOFF)));
+  EXPECT_TRUE(matches(err_filter, CanFrame::error_frame(CAN_ERR_ACK)));
+  EXPECT_FALSE(matches(err_filter, CanFrame::error_frame(CAN_ERR_BUSOFF)));
   EXPECT_FALSE(matches(err_filter, frame(0x20, {})));
 }
 

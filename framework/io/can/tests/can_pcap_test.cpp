@@ -23,12 +23,7 @@ namespace {
 using namespace std::chrono_literals;
 
 CanFrame frame(std::uint32_t id, std::initializer_list<std::uint8_t> bytes, bool extended = false) {
-  CanFrame f;
-  f.id = id;
-  f.extended = extended;
-  f.len = static_cast<std::uint8_t>(bytes.size());
-  std::copy(bytes.begin(), bytes.end(), f.data.begin());
-  return f;
+  return CanFrame::data_frame(id, bytes, extended);
 }
 
 std::filesystem::path temp_path(const std::string& name) {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <initializer_list>
 #include <optional>
 #include <span>
 #include <string>
@@ -32,6 +33,25 @@ struct CanFrame {
   bool error_state_indicator = false;  // FD: the sender is error passive (CANFD_ESI)
   std::uint8_t len = 0;  // payload bytes: 0..8, or for FD one of 0..8, 12, 16, 20, 24, 32, 48, 64
   std::array<std::uint8_t, kCanFdMaxData> data{};
+
+  // A data frame carrying `bytes` (at most 8 for classic CAN; the codecs refuse more).
+  static CanFrame data_frame(std::uint32_t id, std::initializer_list<std::uint8_t> bytes,
+                             bool extended = false) {
+    CanFrame f;
+    f.id = id;
+    f.extended = extended;
+    f.len = static_cast<std::uint8_t>(std::min(bytes.size(), kCanFdMaxData));
+    std::copy_n(bytes.begin(), f.len, f.data.begin());
+    return f;
+  }
+  // An error frame of the CAN_ERR_* classes, with the 8 detail bytes zero (CAN_ERR_DLC).
+  static CanFrame error_frame(std::uint32_t classes) {
+    CanFrame f;
+    f.error = true;
+    f.id = classes;
+    f.len = 8;
+    return f;
+  }
 
   [[nodiscard]] std::span<const std::uint8_t> payload() const { return {data.data(), len}; }
   friend bool operator==(const CanFrame& a, const CanFrame& b) {
