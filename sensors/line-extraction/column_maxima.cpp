@@ -66,8 +66,10 @@ int ColumnMaxima::peak_row(const ImageView& image, int column) const {
 }
 
 // Blocks of rows, and within each 64 columns at a time (one cache line per row) with the block's
-// maxima in registers: reading 16 rows at once is a little slower than a purely sequential read,
-// which the prefetch hides mostly.
+// maxima in registers. Reading 16 rows at once is more streams than the hardware prefetcher
+// follows: each row's line of the next block is prefetched as this one is read (a block of rows,
+// 20 KB at 1280 columns, ahead), which brought this loop from 1.3 to 1.2 times a plain read of
+// the frame (a prefetch 128 bytes ahead in the same row: 1.3; none: 1.9; two blocks ahead: 1.3).
 __attribute__((target_clones("avx2", "default"))) void find_column_maxima(const ImageView& image,
                                                                           ColumnMaxima& maxima) {
   using namespace simd;
@@ -90,13 +92,15 @@ __attribute__((target_clones("avx2", "default"))) void find_column_maxima(const 
       continue;
     }
     const u8x32 index = splat(static_cast<std::uint8_t>(b));
+    const std::ptrdiff_t ahead = r0 + br < h ? br * stride : 0;  // to the next block's row
     int u = 0;
     for (; u + 64 <= w; u += 64) {
       const std::uint8_t* p = base + u;
       u8x32 m0 = load(p), m1 = load(p + 32);
+      __builtin_prefetch(p + ahead);
       for (int r = 1; r < rows; ++r) {
         p += stride;
-        __builtin_prefetch(p + 128);
+        __builtin_prefetch(p + ahead);
         m0 = max(m0, load(p));
         m1 = max(m1, load(p + 32));
       }
