@@ -69,7 +69,8 @@ int ColumnMaxima::peak_row(const ImageView& image, int column) const {
 // maxima in registers. Reading 16 rows at once is more streams than the hardware prefetcher
 // follows: each row's line of the next block is prefetched as this one is read (a block of rows,
 // 20 KB at 1280 columns, ahead), which brought this loop from 1.3 to 1.2 times a plain read of
-// the frame (a prefetch 128 bytes ahead in the same row: 1.3; none: 1.9; two blocks ahead: 1.3).
+// the frame (a prefetch 128 bytes ahead in the same row: 1.3; none: 1.9; two blocks ahead: 1.3);
+// unrolling the rows (no loop counter, compare and branch per row) brought it to 1.05.
 __attribute__((target_clones("avx2", "default"))) void find_column_maxima(const ImageView& image,
                                                                           ColumnMaxima& maxima) {
   using namespace simd;
@@ -98,6 +99,7 @@ __attribute__((target_clones("avx2", "default"))) void find_column_maxima(const 
       const std::uint8_t* p = base + u;
       u8x32 m0 = load(p), m1 = load(p + 32);
       __builtin_prefetch(p + ahead);
+#pragma GCC unroll 16
       for (int r = 1; r < rows; ++r) {
         p += stride;
         __builtin_prefetch(p + ahead);
