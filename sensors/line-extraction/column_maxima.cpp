@@ -142,6 +142,7 @@ __attribute__((target_clones("avx2", "default"))) void find_peak_rows(const Imag
     const int end = std::min(image.height, begin + maxima.block_rows);
     m8x32 found{};
     u8x32 row{};  // from `begin`
+#pragma GCC unroll 16
     for (int r = begin; r < end; ++r, row += 1) {
       const m8x32 hit = in_block & ~found & (load(image.data + r * image.stride + u0) == peak);
       offset = select(hit, row, offset);
