@@ -67,10 +67,11 @@ int ColumnMaxima::peak_row(const ImageView& image, int column) const {
 
 // Blocks of rows, and within each 64 columns at a time (one cache line per row) with the block's
 // maxima in registers. Reading 16 rows at once is more streams than the hardware prefetcher
-// follows: each row's line of the next block is prefetched as this one is read (a block of rows,
-// 20 KB at 1280 columns, ahead), which brought this loop from 1.3 to 1.2 times a plain read of
-// the frame (a prefetch 128 bytes ahead in the same row: 1.3; none: 1.9; two blocks ahead: 1.3);
-// unrolling the rows (no loop counter, compare and branch per row) brought it to 1.05.
+// follows, so each row is prefetched twice: two lines ahead into L1 (what a row needs next), and
+// its line in the next block of rows (20 KB ahead at 1280 columns) into L2, early enough to hide
+// a busy host's memory latency; and the rows are unrolled (no counter, compare and branch per
+// row). Measured against a plain read of the same frames, frame by frame on a shared host: 1.05
+// to 1.25 times its time with the first prefetch alone, 0.92 to 1.14 with both and the unrolling.
 __attribute__((target_clones("avx2", "default"))) void find_column_maxima(const ImageView& image,
                                                                           ColumnMaxima& maxima) {
   using namespace simd;
@@ -93,16 +94,17 @@ __attribute__((target_clones("avx2", "default"))) void find_column_maxima(const 
       continue;
     }
     const u8x32 index = splat(static_cast<std::uint8_t>(b));
-    const std::ptrdiff_t ahead = r0 + br < h ? br * stride : 0;  // to the next block's row
+    const std::ptrdiff_t ahead = r0 + br < h ? br * stride : 0;  // to the row in the next block
     int u = 0;
     for (; u + 64 <= w; u += 64) {
       const std::uint8_t* p = base + u;
       u8x32 m0 = load(p), m1 = load(p + 32);
-      __builtin_prefetch(p + ahead);
+      __builtin_prefetch(p + ahead, 0, 2);  // locality 2: into L2 (PREFETCHT1)
 #pragma GCC unroll 16
       for (int r = 1; r < rows; ++r) {
         p += stride;
-        __builtin_prefetch(p + ahead);
+        __builtin_prefetch(p + 128);
+        __builtin_prefetch(p + ahead, 0, 2);
         m0 = max(m0, load(p));
         m1 = max(m1, load(p + 32));
       }
@@ -142,7 +144,6 @@ __attribute__((target_clones("avx2", "default"))) void find_peak_rows(const Imag
     const int end = std::min(image.height, begin + maxima.block_rows);
     m8x32 found{};
     u8x32 row{};  // from `begin`
-#pragma GCC unroll 16
     for (int r = begin; r < end; ++r, row += 1) {
       const m8x32 hit = in_block & ~found & (load(image.data + r * image.stride + u0) == peak);
       offset = select(hit, row, offset);
