@@ -71,7 +71,7 @@ int ColumnMaxima::peak_row(const ImageView& image, int column) const {
 // its line in the next block of rows (20 KB ahead at 1280 columns) into L2, early enough to hide
 // a busy host's memory latency; and the rows are unrolled (no counter, compare and branch per
 // row). Measured against a plain read of the same frames, frame by frame on a shared host: 0.96
-// to 1.25 times its time with the first prefetch alone, 0.87 to 1.14 with both and the unrolling.
+// to 1.29 times its time with the first prefetch alone, 0.87 to 1.14 with both and the unrolling.
 __attribute__((target_clones("avx2", "default"))) void find_column_maxima(const ImageView& image,
                                                                           ColumnMaxima& maxima) {
   using namespace simd;
