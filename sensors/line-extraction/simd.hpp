@@ -21,6 +21,11 @@ using i32x8 = std::int32_t __attribute__((vector_size(32)));  // also what compa
 using f32x8 = float __attribute__((vector_size(32)));
 
 #define SEAMTRACK_SIMD_INLINE [[gnu::always_inline]] inline
+// The same for a lambda in a kernel, written after its parameters. A lambda is a function of its
+// own, compiled for the default target rather than for the kernel's clone: called rather than
+// inlined (in a Debug build), it would take and return vectors by another calling convention
+// than the AVX2 clone's, and read garbage (the sanitizer builds crashed so).
+#define SEAMTRACK_SIMD_LAMBDA __attribute__((always_inline))
 
 SEAMTRACK_SIMD_INLINE u8x32 load(const std::uint8_t* p) {
   u8x32 v;

@@ -215,7 +215,7 @@ __attribute__((target_clones("avx2", "default"))) void measure(Lanes& lanes,
     ok[q] = widen(measured, q);
     bg[q] = to_float(background, q);
     const f32x8 height = to_float(peak, q) - bg[q];
-    auto above = [&](int k) { return to_float(lanes.rows[k], q) - bg[q]; };
+    auto above = [&](int k) SEAMTRACK_SIMD_LAMBDA { return to_float(lanes.rows[k], q) - bg[q]; };
     // The middle of a clipped top, else a Gaussian through the three top pixels (a parabola
     // through their logarithms). It only seeds the centre of gravity, which moves it by a few
     // hundredths of a pixel, so logarithms to 1e-4 do.
@@ -228,7 +228,7 @@ __attribute__((target_clones("avx2", "default"))) void measure(Lanes& lanes,
                   select(curvature < 0, offset, f32x8{}));
     // Width at half height, interpolated between the rows that straddle it.
     const f32x8 half_height = 0.5f * height;
-    auto crossing = [&](u8x32 inner, u8x32 outer) {
+    auto crossing = [&](u8x32 inner, u8x32 outer) SEAMTRACK_SIMD_LAMBDA {
       const f32x8 in = to_float(inner, q) - bg[q], out = to_float(outer, q) - bg[q];
       return (in - half_height) / max(in - out, splat(1e-9f));
     };
@@ -249,10 +249,10 @@ __attribute__((target_clones("avx2", "default"))) void measure(Lanes& lanes,
   };
   Row table[2 * kReach + 1][4];  // rows -kReach .. kReach, filled as needed
   int filled_lo = 0, filled_hi = -1;
-  auto light_at = [&](int x, int q) {
+  auto light_at = [&](int x, int q) SEAMTRACK_SIMD_LAMBDA {
     return max(to_float(lanes.rows[kPeak + x], q) - bg[q], f32x8{});
   };
-  auto fill_up = [&] {
+  auto fill_up = [&]() SEAMTRACK_SIMD_LAMBDA {
     const int x = ++filled_hi;
     for (int q = 0; q < 4; ++q) {
       Row& r = table[x + kReach][q];
@@ -266,7 +266,7 @@ __attribute__((target_clones("avx2", "default"))) void measure(Lanes& lanes,
       }
     }
   };
-  auto fill_down = [&] {
+  auto fill_down = [&]() SEAMTRACK_SIMD_LAMBDA {
     const int x = --filled_lo;
     for (int q = 0; q < 4; ++q) {
       Row& r = table[x + kReach][q];
