@@ -1,8 +1,13 @@
 // The laser-profilometer plugin through the host, on its simulated hardware (the fake GigE Vision
 // camera, the simulated head on a socketpair, the simulated trigger line), without a world: the
 // plugin's own, on the system clock. Profiles, lost frames, and the laser's safety rules.
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <thread>
 #include <vector>
@@ -138,6 +143,26 @@ TEST_F(LaserProfilometer, HeadSilenceSwitchesTheLaserOffAndStopsTheSensor) {
 TEST_F(LaserProfilometer, OverTemperatureSwitchesTheLaserOffAndStopsTheSensor) {
   start("{ frame_rate_hz: 200, virtual_fault: over-temperature, virtual_fault_at: 5 }");
   expect_stop(*sensor_, *sensor_->capability<SensorHealth>(), "temperature");
+}
+
+// `capture:` writes the head's CAN traffic as pcap (LINKTYPE_CAN_SOCKETCAN); tshark's decoding of
+// such files is checked in can_tests and laser_head_tests.
+TEST_F(LaserProfilometer, CapturesTheHeadsCanTrafficAsPcap) {
+  const std::filesystem::path file = std::filesystem::temp_directory_path() /
+                                     ("laser-profilometer-" + std::to_string(::getpid()) + ".pcap");
+  std::filesystem::remove(file);
+  start("{ capture: '" + file.string() + "' }");
+  for (int k = 0; k < 3; ++k) ASSERT_TRUE(sensor_->next_profile(2s).ok());
+  ASSERT_TRUE(sensor_->deactivate().ok());
+  sensor_.reset();  // the laser off, the head stopped, the capture closed
+  std::ifstream in(file, std::ios::binary);
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), {});
+  ASSERT_GE(bytes.size(), 24u);
+  EXPECT_EQ(bytes[0] | bytes[1] << 8 | bytes[2] << 16 | unsigned(bytes[3]) << 24, 0xa1b23c4du);
+  EXPECT_EQ(bytes[20] | bytes[21] << 8, 227);  // LINKTYPE_CAN_SOCKETCAN
+  // Boot, configuration, laser on and off, heartbeats both ways: dozens of 16-byte records.
+  EXPECT_GT((bytes.size() - 24) / (16 + 16), 20u);
+  std::filesystem::remove(file);
 }
 
 TEST_F(LaserProfilometer, FaultsNeedTheSimulatedHardware) {
