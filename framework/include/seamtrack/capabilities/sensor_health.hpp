@@ -11,9 +11,9 @@
 namespace seamtrack {
 
 struct SensorHealthReport {
-  std::uint64_t triggers = 0;           // exposures fired
-  std::uint64_t frames = 0;             // frames received and turned into profiles
-  std::uint64_t dropped_frames = 0;     // triggered frames that never arrived (their poses discarded)
+  std::uint64_t triggers = 0;        // exposures fired
+  std::uint64_t frames = 0;          // frames received and turned into profiles
+  std::uint64_t dropped_frames = 0;  // triggered frames that never arrived (their poses discarded)
   std::uint64_t incomplete_frames = 0;  // frames that arrived damaged (dropped as well)
   std::uint64_t missed_edges = 0;       // trigger edges the input did not see
   bool laser_on = false;

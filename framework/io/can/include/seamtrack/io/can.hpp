@@ -24,12 +24,13 @@ inline constexpr std::size_t kCanFdMaxData = 64;
 // One CAN or CAN FD frame, flags kept apart from the identifier (SocketCAN packs them into the top
 // bits of can_id; the codecs convert at the edge).
 struct CanFrame {
-  std::uint32_t id = 0;   // 11 bits, or 29 when `extended`; for an error frame, the CAN_ERR_* class bits
-  bool extended = false;  // 29-bit identifier (CAN_EFF_FLAG)
-  bool remote = false;    // remote transmission request (CAN_RTR_FLAG); classic CAN only
-  bool error = false;     // an error frame reported by the controller (CAN_ERR_FLAG)
-  bool fd = false;        // a CAN FD frame (up to 64 bytes)
-  bool bitrate_switch = false;         // FD: data phase at the higher bitrate (CANFD_BRS)
+  // 11 bits, or 29 when `extended`; for an error frame, the CAN_ERR_* class bits.
+  std::uint32_t id = 0;
+  bool extended = false;        // 29-bit identifier (CAN_EFF_FLAG)
+  bool remote = false;          // remote transmission request (CAN_RTR_FLAG); classic CAN only
+  bool error = false;           // an error frame reported by the controller (CAN_ERR_FLAG)
+  bool fd = false;              // a CAN FD frame (up to 64 bytes)
+  bool bitrate_switch = false;  // FD: data phase at the higher bitrate (CANFD_BRS)
   bool error_state_indicator = false;  // FD: the sender is error passive (CANFD_ESI)
   std::uint8_t len = 0;  // payload bytes: 0..8, or for FD one of 0..8, 12, 16, 20, 24, 32, 48, 64
   std::array<std::uint8_t, kCanFdMaxData> data{};
@@ -73,8 +74,10 @@ struct ReceivedCanFrame {
 struct CanChannelCounters {
   std::uint64_t sent = 0;
   std::uint64_t received = 0;
-  std::uint64_t malformed = 0;  // input that was not a frame (bad slcan line, short record, …): dropped
-  std::uint64_t filtered = 0;   // frames the channel's filters rejected (backends that filter in user space)
+  // Input that was not a frame (a bad slcan line, a short record, …): dropped.
+  std::uint64_t malformed = 0;
+  // Frames the channel's filters rejected (backends that filter in user space).
+  std::uint64_t filtered = 0;
 };
 
 // A bidirectional CAN endpoint. One thread sends and receives at a time (not thread-safe); fd() is
