@@ -113,6 +113,7 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
   ~LaserProfilometer() override { shut_down(); }
 
   Status on_configure(const ParamSet& params) override {
+    shut_down();  // what a failed configure left behind
     auto camera = params.get_string("camera");
     auto can = params.get_string("can");
     auto bitrate = params.get_integer("can_bitrate");
