@@ -9,6 +9,10 @@ seamtrack_add_plugin(laser-profilometer SOURCES laser_profilometer.cpp)
 target_link_libraries(laser-profilometer PRIVATE laser-profilometer-camera laser-head-client
                       laser-head-emulator seamtrack::can seamtrack::gpio line-extraction
                       seamtrack-virtual)
+# Aravis brings GLib, whose type system and thread pools are not torn down when unloaded: once
+# loaded, this plugin stays loaded (as calibration-lm does for glog), so that LeakSanitizer does not
+# report GLib's registries after every `seamtrack plugins`.
+target_link_options(laser-profilometer PRIVATE "LINKER:-z,nodelete")
 
 if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
   add_executable(laser_profilometer_tests tests/laser_profilometer_test.cpp)
