@@ -91,6 +91,11 @@ foreach(plugin ${plain_plugins} fixture-robot fixture-sensor fixture-optimiser)
 endforeach()
 # The fake GigE Vision camera holds the GVCP port: one at a time.
 set_tests_properties(conformance.laser-profilometer PROPERTIES RESOURCE_LOCK aravis_fake_camera)
+# `seamtrack bench acquisition` runs and reports both runs and the ratio (no timing asserted).
+add_test(NAME cli.bench_acquisition
+         COMMAND seamtrack bench acquisition --rate 100 --profiles 20 --json -)
+set_tests_properties(cli.bench_acquisition PROPERTIES RESOURCE_LOCK aravis_fake_camera TIMEOUT 120
+  PASS_REGULAR_EXPRESSION "\"one_at_a_time\": {[^}]*\"profiles_per_s\": [0-9].*\"speedup\": [0-9]")
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cone-plate-params.yaml "plate: cone-plate-small\n")
 add_test(NAME conformance.cone-plate
          COMMAND seamtrack plugins --check $<TARGET_FILE:cone-plate>

@@ -2,6 +2,7 @@
 // and print ratios (never a timed unit test).
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <numbers>
 
@@ -12,6 +13,10 @@
 #include "hses_bench.hpp"
 #include "line_extraction.hpp"
 #include "output.hpp"
+#include "seamtrack/capabilities/sensor_health.hpp"
+#include "seamtrack/host/instance.hpp"
+#include "seamtrack/host/manifest.hpp"
+#include "seamtrack/host/plugin_registry.hpp"
 #include "seamtrack/virtual/renderer.hpp"
 
 namespace seamtrack::cli {
@@ -167,6 +172,70 @@ Result<json> bench_calibration(const std::filesystem::path& manifest, const Outp
   return result;
 }
 
+struct AcquisitionOptions {
+  double rate_hz = 210;
+  int profiles = 300;
+  int in_flight = 4;
+};
+
+// One run of the laser-profilometer plugin in real time on its simulated hardware (the fake GigE
+// Vision camera on 127.0.0.1, the simulated head and trigger line): profiles per second, the
+// edge-to-profile latency and the drops, with `in_flight` exposures awaiting their frames.
+Result<json> acquisition_run(const std::shared_ptr<host::PluginLibrary>& library,
+                             const AcquisitionOptions& o, int in_flight) {
+  std::vector<host::Diagnostic> diagnostics;
+  const ParamSet params = host::validate_params(
+      YAML::Load(
+          fmt::format("{{ frame_rate_hz: {}, exposures_in_flight: {} }}", o.rate_hz, in_flight)),
+      library->info(), "params", {}, diagnostics);
+  if (!diagnostics.empty())
+    return make_error(ErrorCode::invalid_argument, diagnostics.front().message);
+  auto sensor = host::instantiate<host::SensorInstance>(library, "head");
+  if (!sensor) return sensor.error();
+  if (Status s = (*sensor)->configure(params); !s) return s.error();
+  if (Status s = (*sensor)->activate(); !s) return s.error();
+  std::vector<double> latency_ms;
+  Timestamp first, last;
+  for (int k = 0; k < o.profiles; ++k) {
+    auto p = (*sensor)->next_profile(std::chrono::seconds(2));
+    if (!p) return p.error();
+    latency_ms.push_back(
+        std::chrono::duration<double, std::milli>(Timestamp::now() - p->trigger_time).count());
+    (k == 0 ? first : last) = p->trigger_time;
+  }
+  const SensorHealthReport health = (*sensor)->capability<SensorHealth>()->health();
+  (void)(*sensor)->deactivate();
+  std::sort(latency_ms.begin(), latency_ms.end());
+  const double seconds = std::chrono::duration<double>(last - first).count();
+  return json{{"profiles_per_s", (o.profiles - 1) / seconds},
+              {"latency_median_ms", latency_ms[latency_ms.size() / 2]},
+              {"latency_p99_ms", latency_ms[latency_ms.size() * 99 / 100]},
+              {"dropped", health.dropped_frames}};
+}
+
+// Exposures one at a time (each waits for its frame) beside exposures in flight, same rate.
+Result<json> bench_acquisition(const AcquisitionOptions& o, const Output& out) {
+  host::PluginRegistry registry;
+  registry.scan(host::standard_search_dirs({}, "none"));
+  auto library = registry.find("laser-profilometer");
+  if (!library) return library.error();
+  json result = {{"rate_hz", o.rate_hz}, {"profiles", o.profiles}, {"in_flight", o.in_flight}};
+  for (const int in_flight : {1, o.in_flight}) {
+    auto run = acquisition_run(*library, o, in_flight);
+    if (!run) return run.error();
+    out.say(
+        "  {} in flight: {:6.1f} profiles/s, latency median {:.1f} ms, p99 {:.1f} ms, {} "
+        "dropped",
+        in_flight, (*run)["profiles_per_s"].get<double>(),
+        (*run)["latency_median_ms"].get<double>(), (*run)["latency_p99_ms"].get<double>(),
+        (*run)["dropped"].get<std::uint64_t>());
+    result[in_flight == 1 ? "one_at_a_time" : "in_flight_run"] = *run;
+  }
+  result["speedup"] = result["in_flight_run"]["profiles_per_s"].get<double>() /
+                      result["one_at_a_time"]["profiles_per_s"].get<double>();
+  return result;
+}
+
 }  // namespace
 
 Command add_bench_command(CLI::App& app, const GlobalOptions& global) {
@@ -228,9 +297,41 @@ the virtual cell the RMS distance of each solution's points from the truth's.)")
 JSON: round_trips_per_s (0x75 position reads, emulator without reply delay, loopback),
 floor_round_trips_per_s (the same sizes echoed by a bare UDP thread), floor_ratio, and
 client_overhead_us (the client's encode, decode, match and parse per read, no network).)");
+  auto* acquisition = bench->add_subcommand(
+      "acquisition",
+      "the laser-profilometer plugin in real time on its simulated hardware: exposures one at a "
+      "time beside exposures in flight");
+  auto acquisition_options = std::make_shared<AcquisitionOptions>();
+  acquisition->add_option("--rate", acquisition_options->rate_hz, "exposures per second")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 2000.0));
+  acquisition->add_option("--profiles", acquisition_options->profiles, "profiles per run")
+      ->capture_default_str()
+      ->check(CLI::Range(10, 100000));
+  acquisition->add_option("--in-flight", acquisition_options->in_flight, "exposures in flight")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 6));
+  acquisition->footer(R"(Example:
+  seamtrack bench acquisition --rate 210 --json bench.json
+JSON: one_at_a_time and in_flight_run (each profiles_per_s, latency_median_ms and latency_p99_ms
+from trigger edge to profile, dropped), speedup (profiles per second, in flight over one at a time).)");
   return [options, extraction, rendering, render_options, calibration, calibration_manifest, hses,
-          hses_options, &global] {
+          hses_options, acquisition, acquisition_options, &global] {
     Output out(global.json);
+    if (acquisition->parsed()) {
+      out.say(
+          "bench acquisition: laser-profilometer, fake camera on 127.0.0.1, {:.0f} Hz, {} "
+          "profiles per run",
+          acquisition_options->rate_hz, acquisition_options->profiles);
+      auto r = bench_acquisition(*acquisition_options, out);
+      if (!r) {
+        out.fail(r.error());
+        return out.finish({{"error", r.error().what()}}, exit_code_for(r.error()));
+      }
+      out.say("in flight {:.2f}x the profiles per second of one at a time",
+              (*r)["speedup"].get<double>());
+      return out.finish(*r, kSuccess);
+    }
     if (hses->parsed()) {
       out.say("bench hses: {:.1f} s per measurement, 127.0.0.1", hses_options->seconds);
       auto r = yaskawa::run_hses_bench(*hses_options);

@@ -5,7 +5,7 @@ add_subdirectory(camera)
 
 # The plugin: camera, head and trigger composed from the manifest; on the virtual cell, the fake
 # camera, the simulated head and the simulated trigger line.
-seamtrack_add_plugin(laser-profilometer SOURCES laser_profilometer.cpp)
+seamtrack_add_plugin(laser-profilometer SOURCES laser_profilometer.cpp exposure_queue.cpp)
 target_link_libraries(laser-profilometer PRIVATE laser-profilometer-camera laser-head-client
                       laser-head-emulator seamtrack::can seamtrack::gpio line-extraction
                       seamtrack-virtual)
@@ -15,6 +15,12 @@ target_link_libraries(laser-profilometer PRIVATE laser-profilometer-camera laser
 target_link_options(laser-profilometer PRIVATE "LINKER:-z,nodelete")
 
 if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
+  # The exposure bookkeeping alone, on made-up frames.
+  add_executable(exposure_queue_tests tests/exposure_queue_test.cpp exposure_queue.cpp)
+  target_include_directories(exposure_queue_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(exposure_queue_tests PRIVATE seamtrack::sdk GTest::gtest_main)
+  gtest_discover_tests(exposure_queue_tests DISCOVERY_TIMEOUT 60)
+
   add_executable(laser_profilometer_tests tests/laser_profilometer_test.cpp)
   target_link_libraries(laser_profilometer_tests PRIVATE seamtrack_host yaml-cpp GTest::gtest_main)
   target_compile_definitions(laser_profilometer_tests PRIVATE

@@ -13,13 +13,13 @@
 
 #include <atomic>
 #include <chrono>
-#include <deque>
 #include <memory>
 #include <mutex>
 #include <string>
 
 #include "aravis_camera.hpp"
 #include "camera.hpp"
+#include "exposure_queue.hpp"
 #include "fake_camera.hpp"
 #include "head_client.hpp"
 #include "head_emulator.hpp"
@@ -72,17 +72,25 @@ constexpr ParamSpec kParams[] = {
                    "for the fake camera (loopback has no MTU of 1500)"),
     param::integer("frame_timeout_ms", "ms", 200, {1, 60000},
                    "how long a frame may take after its trigger before it counts as lost"),
+    param::integer("exposures_in_flight", "", 4, {1, 6},
+                   "exposures fired on schedule while earlier frames are still on their way (in "
+                   "real time; on the virtual cell's clock, one at a time)"),
+    param::integer("start_timeout_ms", "ms", 5000, {100, 60000},
+                   "how long after a start the camera may take to deliver its first frame"),
     param::integer("heartbeat_ms", "ms", 100, {10, 10000}, "heartbeat period, both ways"),
     param::integer("heartbeat_timeout_ms", "ms", 350, {20, 60000},
                    "silence after which the head (or the host) switches the laser off"),
     param::number("over_temperature_c", "degC", 60.0, {20.0, 120.0},
                   "head temperature at which the laser goes off"),
-    param::string("virtual_fault", "none", "none|drop-frame|head-silent|over-temperature",
+    param::string("virtual_fault", "none",
+                  "none|drop-frame|camera-silent|head-silent|over-temperature",
                   "virtual cell only, for tests and drills: at exposure `virtual_fault_at`, the "
-                  "fake camera loses that frame, or the simulated head goes silent, or it "
-                  "overheats"),
+                  "fake camera loses that frame, or every frame from then on, or the simulated "
+                  "head goes silent, or it overheats"),
     param::integer("virtual_fault_at", "", 100, {0, 1000000000},
-                   "the exposure (counted from 0 since configure) at which the fault strikes"),
+                   "the exposure (counted from 0 since configure, without the warm-up exposures "
+                   "of each start) at which the fault strikes; camera-silent at 0: from the "
+                   "first start's warm-up on"),
     // The fake camera's sensor, on the virtual cell.
     param::integer("width", "px", 1280, {16, 16384}, "fake camera: image width"),
     param::integer("height", "px", 1024, {16, 16384}, "fake camera: image height"),
@@ -96,12 +104,6 @@ struct VirtualHardware {
   std::unique_ptr<lp::FakeCamera> camera;
   std::unique_ptr<io::CanChannel> head_end;
   std::unique_ptr<laser_head::HeadEmulator> head;
-};
-
-// One trigger whose frame is still due.
-struct PendingTrigger {
-  std::uint64_t index = 0;  // the camera's frame index it exposes
-  Timestamp time;           // the edge, on the cell's clock
 };
 
 Error refuse(std::string message) {
@@ -133,6 +135,8 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
     auto roi_h = params.get_integer("roi_height");
     auto packet_size = params.get_integer("packet_size");
     auto frame_timeout = params.get_integer("frame_timeout_ms");
+    auto in_flight = params.get_integer("exposures_in_flight");
+    auto start_timeout = params.get_integer("start_timeout_ms");
     auto heartbeat = params.get_integer("heartbeat_ms");
     auto heartbeat_timeout = params.get_integer("heartbeat_timeout_ms");
     auto over_temperature = params.get_number("over_temperature_c");
@@ -142,8 +146,8 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
     auto height = params.get_integer("height");
     if (Status s = first_error(camera, can, bitrate, node, capture, trigger, chip, out, in, rate,
                                pulse, exposure, power, roi_x, roi_y, roi_w, roi_h, packet_size,
-                               frame_timeout, heartbeat, heartbeat_timeout, over_temperature, fault,
-                               fault_at, width, height);
+                               frame_timeout, in_flight, start_timeout, heartbeat,
+                               heartbeat_timeout, over_temperature, fault, fault_at, width, height);
         !s)
       return s;
     if (*heartbeat_timeout <= 2 * *heartbeat)
@@ -156,6 +160,7 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
       return refuse(fmt::format("pulse_us is {}: it must be shorter than a frame period ({} us)",
                                 *pulse, period_.count() / 1000));
     frame_timeout_ = std::chrono::milliseconds(*frame_timeout);
+    start_timeout_ = std::chrono::milliseconds(*start_timeout);
 
     world_ = virtual_cell::current_world();
     clock_ = world_ ? static_cast<Clock*>(&world_->clock()) : &system_clock();
@@ -173,11 +178,18 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
       log().info("no world configured: the fake camera looks at '{}' from a fixed pose",
                  world_->scene().name());
     }
-    if (*fault == "drop-frame" && !fake_camera)
-      return refuse("virtual_fault `drop-frame` needs the fake camera (camera: fake)");
+    if ((*fault == "drop-frame" || *fault == "camera-silent") && !fake_camera)
+      return refuse(fmt::format("virtual_fault `{}` needs the fake camera (camera: fake)", *fault));
     if ((*fault == "head-silent" || *fault == "over-temperature") && !simulated_head)
       return refuse(
           fmt::format("virtual_fault `{}` needs the simulated head (can: simulated)", *fault));
+    // A clock that stands still while the host waits for a frame (the virtual cell's) has every
+    // frame on time: one exposure at a time keeps the schedule exact.
+    const bool real_time = clock_ == &system_clock();
+    exposures_ = std::make_unique<lp::ExposureQueue>(lp::ExposureQueue::Options{
+        .period = period_,
+        .in_flight = real_time ? static_cast<std::size_t>(*in_flight) : 1,
+        .frame_timeout = frame_timeout_});
     fault_ = *fault == "none" ? std::string() : *fault;
     fault_at_ = static_cast<std::uint64_t>(*fault_at);
     virtual_ = std::make_unique<VirtualHardware>();
@@ -230,7 +242,8 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
       if (!fake) return fake.error().with_source("camera");
       virtual_->camera = std::move(fake).value();
       virtual_->camera->attach(*simulated_line_);
-      if (fault_ == "drop-frame") virtual_->camera->drop_frame_of_trigger(fault_at_);
+      if (fault_ == "camera-silent" && fault_at_ == 0)
+        virtual_->camera->drop_frames_from_trigger(0);
       camera_options.device = virtual_->camera->device_id();
       if (camera_options.packet_size == 0) camera_options.packet_size = 8192;
       // The fake camera's sensor is larger than the virtual head's: the frames are its size.
@@ -316,20 +329,21 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
             head_->set_exposure(std::chrono::microseconds(static_cast<std::int64_t>(*exposure))));
         !s)
       return s;
-    log().info("camera {}, head 0x{:02x} over {}, trigger {}, {} Hz", camera_->describe(), *node,
-               channel_->describe(), trigger_->describe(), *rate);
+    log().info("camera {}, head 0x{:02x} over {}, trigger {}, {} Hz, {} exposure{} in flight",
+               camera_->describe(), *node, channel_->describe(), trigger_->describe(), *rate,
+               exposures_->options().in_flight, exposures_->options().in_flight == 1 ? "" : "s");
     return {};
   }
 
   Status on_activate() override {
     if (Status s = head_->set_laser_enabled(true); !s) return s;
-    pending_.clear();
-    next_due_ = clock_->now();
-    if (Status s = camera_->start(); !s) {
+    Status started = camera_->start();
+    if (started) started = warm_up();
+    if (!started) {
+      (void)camera_->stop();
       (void)head_->set_laser_enabled(false);
-      return s;
     }
-    return {};
+    return started;
   }
 
   Status on_deactivate() override {
@@ -351,56 +365,55 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
     return {};
   }
 
+  // The exposures keep their schedule: fired when due (up to `exposures_in_flight` awaiting their
+  // frames), while waiting for the oldest one's frame.
   Result<Profile> next_profile(Duration timeout) override {
     const Timestamp deadline = Timestamp::now() + timeout;
-    bool fire = true;
     for (;;) {
       if (Status s = head_->health(); !s) {
         set_error(s.error().message);
         return s.error();
       }
-      if (fire) {
-        if (Status s = fire_trigger(); !s) return s.error();
+      while (exposures_->may_fire() &&
+             (exposures_->empty() || clock_->now() >= exposures_->due(clock_->now()))) {
+        if (Status s = fire_counted(); !s) return s.error();
       }
-      // The first frame after a start also waits for the stream to be up (a second at most).
-      const Duration allowance =
-          frames_ == 0 ? std::max<Duration>(frame_timeout_, 1s) : frame_timeout_;
-      const Timestamp wait_until = std::min(deadline, Timestamp::now() + allowance);
+      // Until the oldest frame is overdue, or (with room in flight) the next exposure is due: in
+      // real time, where the cell's clock is CLOCK_MONOTONIC.
+      Timestamp wait_until = std::min(deadline, exposures_->expiry());
+      if (exposures_->may_fire()) wait_until = std::min(wait_until, exposures_->due(clock_->now()));
       auto frame = camera_->next_frame(wait_until);
       if (!frame) {
         set_error(frame.error().message);
         return frame.error();
       }
       if (!*frame) {
-        // The frame is late or lost: fire the next exposure, whose frame tells which.
+        if (auto lost = exposures_->expire(Timestamp::now())) {
+          ++dropped_;
+          log().warn("frame {} lost: none within {} ms of its trigger: {} dropped in all",
+                     lost->index - first_index_, frame_timeout_.count() / 1000000, dropped_.load());
+        }
         if (Timestamp::now() >= deadline)
           return make_error(ErrorCode::timeout,
-                            fmt::format("no frame from {} within {} ms of the trigger",
-                                        camera_->describe(), timeout.count() / 1000000));
-        fire = true;
+                            fmt::format("no frame from {} within {} ms", camera_->describe(),
+                                        timeout.count() / 1000000));
         continue;
       }
       lp::Frame& f = **frame;
-      // Triggers older than this frame lost theirs: their poses go with them.
-      std::uint64_t lost = 0;
-      while (!pending_.empty() && pending_.front().index < f.index) {
-        pending_.pop_front();
-        ++lost;
+      if (f.index < first_index_) continue;  // a late frame of the warm-up
+      const lp::ExposureQueue::Match m = exposures_->match(f.index);
+      if (m.lost > 0) {
+        dropped_ += m.lost;
+        log().warn("{} frame{} lost before frame {} (frame ID {}): {} dropped in all", m.lost,
+                   m.lost == 1 ? "" : "s", f.index - first_index_, f.frame_id, dropped_.load());
       }
-      if (lost > 0) {
-        dropped_ += lost;
-        log().warn("{} frame{} lost before frame {} (frame ID {}): {} dropped in all", lost,
-                   lost == 1 ? "" : "s", f.index, f.frame_id, dropped_.load());
-      }
-      if (pending_.empty() || pending_.front().index != f.index) {
-        ++unmatched_;  // a frame nobody triggered (a restart, noise on the line): never paired
-        fire = pending_.empty();
+      if (!m.exposure) {
+        ++unmatched_;  // a frame nobody waits for (late, or noise on the line): never paired
         continue;
       }
       Profile profile;
-      profile.trigger_time = pending_.front().time;
-      profile.frame_id = f.index;
-      pending_.pop_front();
+      profile.trigger_time = m.exposure->edge;
+      profile.frame_id = f.index - first_index_;
       extractor_.extract({f.pixels.data(), f.width, f.height, f.width}, profile.points);
       ++frames_;
       return profile;
@@ -442,36 +455,77 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
   }
 
  private:
-  // One exposure, due one frame period after the last on the cell's clock.
-  Status fire_trigger() {
-    next_due_ = std::max(next_due_ + period_, clock_->now());
-    if (const Duration wait = next_due_ - clock_->now(); wait > Duration::zero())
-      clock_->sleep_for(wait);
-    if (triggers_ == fault_at_ && virtual_ && virtual_->head) {
-      if (fault_ == "head-silent") virtual_->head->set_faults({.mute = true});
-      if (fault_ == "over-temperature")
-        virtual_->head->set_faults({.forced_temperature_celsius = 95.0});
-    }
+  // One exposure when it is due on the cell's clock: the trigger pulse; returns its edge (the
+  // input's rising edge where the input is wired, else the output's own).
+  Result<Timestamp> expose(Timestamp due) {
+    if (const Duration wait = due - clock_->now(); wait > Duration::zero()) clock_->sleep_for(wait);
     auto rising = trigger_->pulse(pulse_width_);
     if (!rising) return rising.error();
-    Timestamp stamp = *rising;
-    if (stamp_with_input_) {
-      // The input's rising edge (then its falling edge) of this pulse.
-      for (;;) {
-        auto edge = trigger_->wait_edge(clock_->now() + 10 * period_);
-        if (!edge) return edge.error();
-        if (!*edge)
-          return make_error(
-              ErrorCode::unavailable,
-              fmt::format("{}: the trigger input saw no edge of the pulse", trigger_->describe()));
-        if ((*edge)->type == io::EdgeType::rising) {
-          stamp = (*edge)->time;
-          (void)trigger_->wait_edge(clock_->now());  // the falling edge, if it is there
-          break;
-        }
+    if (!stamp_with_input_) return *rising;
+    for (;;) {
+      auto edge = trigger_->wait_edge(clock_->now() + 10 * period_);
+      if (!edge) return edge.error();
+      if (!*edge)
+        return make_error(
+            ErrorCode::unavailable,
+            fmt::format("{}: the trigger input saw no edge of the pulse", trigger_->describe()));
+      if ((*edge)->type == io::EdgeType::rising) {
+        const Timestamp stamp = (*edge)->time;
+        (void)trigger_->wait_edge(clock_->now());  // the falling edge, if it is there
+        return stamp;
       }
     }
-    pending_.push_back({triggers_++, stamp});
+  }
+
+  // An exposure that makes a profile (counted; the virtual faults strike at theirs).
+  Status fire_counted() {
+    if (triggers_ == fault_at_ && virtual_) {
+      const std::uint64_t next = virtual_->camera ? virtual_->camera->counters().triggers : 0;
+      if (fault_ == "drop-frame" && virtual_->camera) virtual_->camera->drop_frame_of_trigger(next);
+      if (fault_ == "camera-silent" && virtual_->camera)
+        virtual_->camera->drop_frames_from_trigger(next);
+      if (fault_ == "head-silent" && virtual_->head) virtual_->head->set_faults({.mute = true});
+      if (fault_ == "over-temperature" && virtual_->head)
+        virtual_->head->set_faults({.forced_temperature_celsius = 95.0});
+    }
+    const Timestamp due = exposures_->due(clock_->now());
+    auto edge = expose(due);
+    if (!edge) return edge.error();
+    exposures_->fired(due, *edge, Timestamp::now());
+    ++triggers_;
+    return {};
+  }
+
+  // After a start, exposures until the camera delivers a frame (its stream is up, its trigger
+  // wired): the profiles then start on schedule, and a camera that sends nothing is refused here,
+  // with its cause, rather than by the first scan. These exposures are not counted.
+  Status warm_up() {
+    const Timestamp start = Timestamp::now(), give_up = start + start_timeout_;
+    exposures_->restart(clock_->now(), 0);
+    std::uint64_t fired = 0;
+    Timestamp due;
+    for (;;) {
+      due = exposures_->due(clock_->now());
+      auto edge = expose(due);
+      if (!edge) return edge.error();
+      exposures_->fired(due, *edge, Timestamp::now());
+      ++fired;
+      const Timestamp wait_until =
+          std::min(give_up, Timestamp::now() + std::max<Duration>(frame_timeout_, 1s));
+      auto frame = camera_->next_frame(wait_until);
+      if (!frame) return frame.error();
+      if (*frame) break;
+      if (Timestamp::now() >= give_up)
+        return make_error(
+            ErrorCode::unavailable,
+            fmt::format("{} sent no frame within {} ms of the start ({} trigger{} on {}): check "
+                        "the trigger wiring (TriggerSource Line1), the stream (packet size, a "
+                        "firewall on the GVSP port) and the exposure",
+                        camera_->describe(), start_timeout_.count() / 1000000, fired,
+                        fired == 1 ? "" : "s", trigger_->describe()));
+    }
+    first_index_ = fired;  // the camera's index of the first counted exposure
+    exposures_->restart(due + period_, fired);
     return {};
   }
 
@@ -507,9 +561,9 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
   std::unique_ptr<io::CanChannel> channel_;
   std::unique_ptr<laser_head::HeadClient> head_;
   sensors::LineExtractor extractor_;
-  Duration period_{}, pulse_width_{}, frame_timeout_{};
-  Timestamp next_due_;
-  std::deque<PendingTrigger> pending_;
+  Duration period_{}, pulse_width_{}, frame_timeout_{}, start_timeout_{};
+  std::unique_ptr<lp::ExposureQueue> exposures_;
+  std::uint64_t first_index_ = 0;  // the camera's index of the first counted exposure
   std::atomic<std::uint64_t> triggers_ = 0, frames_ = 0, dropped_ = 0, unmatched_ = 0;
   int image_width_ = 0, image_height_ = 0;
   std::string fault_;  // virtual_fault, empty for none

@@ -14,6 +14,7 @@
 #include <cstring>
 #include <deque>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <thread>
 #include <utility>
@@ -104,18 +105,33 @@ struct FakeCamera::State {
   io::SimulatedTriggerLine::ListenerId listener = 0;
 
   std::mutex mutex;
-  std::condition_variable taken;   // the camera drew the pending trigger's frame
-  std::deque<Timestamp> pending;   // trigger times not yet drawn, oldest first
-  std::set<std::uint64_t> drops;   // accepted-trigger numbers whose frame is lost
-  std::thread::id scratch_thread;  // filling a dropped frame's buffer: do not draw
+  std::condition_variable taken;           // the camera drew the pending trigger's frame
+  std::deque<Timestamp> pending;           // trigger times not yet drawn, oldest first
+  std::set<std::uint64_t> drops;           // accepted-trigger numbers whose frame is lost
+  std::optional<std::uint64_t> drop_from;  // and every one from this on
+  std::thread::id scratch_thread;          // filling a dropped frame's buffer: do not draw
   FakeCameraCounters counters;
 
-  int lock_fd = -1;  // the host-wide turn (flock), held for the camera's lifetime
+  int lock_fd = -1;                // the host-wide turn (flock), held for the camera's lifetime
+  int wake_fd = -1;                // UDP, connected to the camera's GVCP port: see wake()
+  std::condition_variable queued;  // a trigger was queued, or the camera stops
+  bool stopping = false;
+  std::thread waker;  // wakes the camera's thread again while a trigger waits: see wake()
 
   ~State() {
+    if (waker.joinable()) {
+      {
+        std::lock_guard lock(mutex);
+        stopping = true;
+      }
+      queued.notify_all();
+      taken.notify_all();
+      waker.join();
+    }
     if (gv) g_object_unref(gv);  // stops the camera's thread before the rest goes
     if (!xml_path.empty()) ::unlink(xml_path.c_str());
     if (lock_fd >= 0) ::close(lock_fd);  // releases the flock
+    if (wake_fd >= 0) ::close(wake_fd);
   }
 
   static void fill(ArvBuffer* buffer, void* data, guint32 /*exposure_us*/, guint32 /*gain*/,
@@ -172,7 +188,7 @@ struct FakeCamera::State {
       return;
     }
     const std::uint64_t number = counters.triggers++;
-    if (drops.erase(number) > 0) {
+    if (drops.erase(number) > 0 || (drop_from && number >= *drop_from)) {
       ++counters.dropped;
       // The frame is made (its block ID is used up) but never sent. The camera's thread is idle:
       // it has drawn every earlier trigger.
@@ -188,6 +204,41 @@ struct FakeCamera::State {
     pending.push_back(edge.time);
     lock.unlock();
     arv_fake_camera_write_register(fake, ARV_FAKE_CAMERA_REGISTER_TRIGGER_SOFTWARE, 1);
+    wake();
+    queued.notify_one();
+  }
+
+  // Aravis 0.8.26's fake camera thread looks for a software trigger between polls of its GVCP
+  // socket. It computes the poll's timeout as an unsigned difference, so when the next look is
+  // already due the timeout wraps and, clamped, becomes 100 ms: a trigger then waits up to 100 ms
+  // (measured: several times a second at a 1 kHz look rate). Any datagram on the GVCP port ends
+  // that poll, and the thread, past its time, looks at once. The datagram is a GVCP READREG of the
+  // version register (0x0000) without an acknowledge request; the camera's reply is read away.
+  // One datagram per trigger can be taken by the poll just before a wrapped one, so the waker
+  // sends another every 2 ms while a trigger is not drawn.
+  void wake_loop() {
+    std::unique_lock lock(mutex);
+    for (;;) {
+      queued.wait(lock, [&] { return stopping || !pending.empty(); });
+      if (stopping) return;
+      const std::uint64_t drawn = counters.frames;
+      if (!taken.wait_for(lock, std::chrono::milliseconds(2),
+                          [&] { return stopping || counters.frames != drawn; })) {
+        lock.unlock();
+        wake();
+        lock.lock();
+      }
+    }
+  }
+
+  void wake() const {
+    if (wake_fd < 0) return;
+    std::uint8_t drain[64];
+    while (::recv(wake_fd, drain, sizeof drain, MSG_DONTWAIT) > 0) {
+    }
+    static constexpr std::uint8_t kReadVersion[] = {0x42, 0x00, 0x00, 0x80, 0x00, 0x04,
+                                                    0x00, 0x01, 0x00, 0x00, 0x00, 0x00};
+    (void)::send(wake_fd, kReadVersion, sizeof kReadVersion, MSG_DONTWAIT);
   }
 };
 
@@ -261,6 +312,18 @@ Result<std::unique_ptr<FakeCamera>> FakeCamera::start(Clock& clock, FrameRendere
   arv_fake_camera_set_fill_pattern(state->fake, &State::fill, state.get());
   if (options.trigger_poll_hz > 0)
     arv_fake_camera_set_trigger_frequency(state->fake, options.trigger_poll_hz);
+  state->wake_fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+  sockaddr_in gvcp{};
+  gvcp.sin_family = AF_INET;
+  gvcp.sin_port = htons(kGvcpPort);
+  if (state->wake_fd < 0 ||
+      ::inet_pton(AF_INET, options.interface_address.c_str(), &gvcp.sin_addr) != 1 ||
+      ::connect(state->wake_fd, reinterpret_cast<const sockaddr*>(&gvcp), sizeof gvcp) != 0)
+    return make_error(ErrorCode::io,
+                      fmt::format("fake camera {}: cannot open its wake-up socket: {}",
+                                  options.serial, std::strerror(errno)),
+                      std::string(kSource));
+  state->waker = std::thread([raw = state.get()] { raw->wake_loop(); });
   return std::unique_ptr<FakeCamera>(new FakeCamera(std::move(state)));
 }
 
@@ -285,6 +348,11 @@ void FakeCamera::detach() {
 void FakeCamera::drop_frame_of_trigger(std::uint64_t trigger) {
   std::lock_guard lock(state_->mutex);
   state_->drops.insert(trigger);
+}
+
+void FakeCamera::drop_frames_from_trigger(std::uint64_t trigger) {
+  std::lock_guard lock(state_->mutex);
+  state_->drop_from = trigger;
 }
 
 std::string FakeCamera::device_id() const {

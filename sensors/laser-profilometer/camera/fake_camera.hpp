@@ -75,6 +75,8 @@ class FakeCamera {
   // counters().triggers) is lost on the way: its block ID is used up, nothing is sent, as when
   // every packet of a frame is lost.
   void drop_frame_of_trigger(std::uint64_t trigger);
+  // Every frame from accepted trigger number `trigger` on is lost (a cut stream).
+  void drop_frames_from_trigger(std::uint64_t trigger);
 
   [[nodiscard]] std::string device_id() const;  // "Aravis-Fake-LASER01"
   [[nodiscard]] std::string address() const;    // "127.0.0.1"

@@ -50,29 +50,45 @@ class LaserProfilometer : public ::testing::Test {
   std::unique_ptr<SensorInstance> sensor_;
 };
 
-TEST_F(LaserProfilometer, DeliversProfilesStampedWithTheirTriggerEdgesInOrder) {
-  start("{ frame_rate_hz: 100 }");
+// Profiles in order: frame IDs from 0 (the warm-up exposures of the start not counted), each
+// with its own trigger's time; the rest in flight.
+std::vector<Profile> take(SensorInstance& sensor, int n) {
   std::vector<Profile> profiles;
-  for (int k = 0; k < 8; ++k) {
-    auto p = sensor_->next_profile(2s);
-    ASSERT_TRUE(p.ok()) << p.error().what();
+  for (int k = 0; k < n; ++k) {
+    auto p = sensor.next_profile(2s);
+    EXPECT_TRUE(p.ok()) << p.error().what();
+    if (!p) break;
     profiles.push_back(std::move(p).value());
   }
-  // The fake camera loses the first frame after a start now and then (see the README's limits):
-  // it is reported, and the rest follow one per trigger.
+  return profiles;
+}
+
+std::vector<std::uint64_t> frame_ids(const std::vector<Profile>& profiles) {
+  std::vector<std::uint64_t> ids;
+  for (const Profile& p : profiles) ids.push_back(p.frame_id);
+  return ids;
+}
+
+TEST_F(LaserProfilometer, DeliversProfilesStampedWithTheirTriggerEdgesInOrder) {
+  start("{ frame_rate_hz: 100 }");
+  const std::vector<Profile> profiles = take(*sensor_, 8);
+  ASSERT_EQ(profiles.size(), 8u);
   const SensorHealthReport h = health();
-  EXPECT_LE(h.dropped_frames, 1u);
   EXPECT_EQ(h.frames, 8u);
-  EXPECT_EQ(h.triggers, h.frames + h.dropped_frames);
+  EXPECT_EQ(h.dropped_frames, 0u);
+  EXPECT_EQ(frame_ids(profiles), (std::vector<std::uint64_t>{0, 1, 2, 3, 4, 5, 6, 7}));
+  // Exposures keep their schedule while frames are on the wire: up to three more were fired.
+  EXPECT_GE(h.triggers, 8u);
+  EXPECT_LE(h.triggers, 8u + 3u);
   for (std::size_t k = 0; k < profiles.size(); ++k) {
-    EXPECT_EQ(profiles[k].frame_id, k + h.dropped_frames);
     // The fixed pose looks at the default scene: the line crosses most of the image.
     EXPECT_GT(profiles[k].points.size(), 600u) << "frame " << k;
+    if (k > 0) {
+      EXPECT_GT(profiles[k].trigger_time, profiles[k - 1].trigger_time) << k;
+    }
   }
   // Never faster than 100 Hz (exposures are due on a fixed schedule: one that fired late is
-  // followed by a shorter gap, so only the mean is bounded). In real time each exposure waits for
-  // its frame before the next fires, so the edge-to-frame latency of the fake camera can make it
-  // slower (README, limits).
+  // followed by a shorter gap, so only the mean is bounded).
   const auto span = profiles.back().trigger_time - profiles.front().trigger_time;
   const double mean_ms = std::chrono::duration<double, std::milli>(span).count() / 7.0;
   std::printf("mean trigger spacing %.1f ms (period 10 ms)\n", mean_ms);
@@ -89,34 +105,67 @@ TEST_F(LaserProfilometer, DeliversProfilesStampedWithTheirTriggerEdgesInOrder) {
   EXPECT_FALSE(health().laser_on);
 }
 
-// Frame 3 never arrives. The next frame is trigger 4's: its profile carries trigger 4's time,
-// which came a frame timeout later than trigger 2's (a mismatch would show one period).
+// Frame 2 never arrives: frame 3 tells, and its profile carries trigger 3's time.
 TEST_F(LaserProfilometer, ALostFrameIsReportedAndNeverPairedWithAnotherTriggersTime) {
-  start(
-      "{ frame_rate_hz: 100, frame_timeout_ms: 150, virtual_fault: drop-frame, "
-      "virtual_fault_at: 3 }");
-  std::vector<Profile> profiles;
-  for (int k = 0; k < 5; ++k) {
-    auto p = sensor_->next_profile(2s);
-    ASSERT_TRUE(p.ok()) << p.error().what();
-    profiles.push_back(std::move(p).value());
-  }
-  // Frame 3 is missing (and, now and then, the first one: see above).
-  std::vector<std::uint64_t> ids;
-  for (const Profile& p : profiles) ids.push_back(p.frame_id);
-  const bool first_lost = ids.front() == 1;
-  const std::vector<std::uint64_t> expected = first_lost
-                                                  ? std::vector<std::uint64_t>{1, 2, 4, 5, 6}
-                                                  : std::vector<std::uint64_t>{0, 1, 2, 4, 5};
-  EXPECT_EQ(ids, expected);
-  const std::size_t two = first_lost ? 1 : 2;  // the profile of frame 2
-  EXPECT_LT(profiles[two].trigger_time - profiles[two - 1].trigger_time, 100ms);
-  EXPECT_GE(profiles[two + 1].trigger_time - profiles[two].trigger_time, 150ms);
-  EXPECT_LT(profiles[two + 2].trigger_time - profiles[two + 1].trigger_time, 100ms);
+  start("{ frame_rate_hz: 100, virtual_fault: drop-frame, virtual_fault_at: 2 }");
+  const std::vector<Profile> profiles = take(*sensor_, 5);
+  ASSERT_EQ(profiles.size(), 5u);
+  EXPECT_EQ(frame_ids(profiles), (std::vector<std::uint64_t>{0, 1, 3, 4, 5}));
+  for (std::size_t k = 1; k < profiles.size(); ++k)
+    EXPECT_GT(profiles[k].trigger_time, profiles[k - 1].trigger_time) << k;
   const SensorHealthReport h = health();
-  EXPECT_EQ(h.dropped_frames, first_lost ? 2u : 1u);
+  EXPECT_EQ(h.dropped_frames, 1u);
   EXPECT_EQ(h.frames, 5u);
-  EXPECT_EQ(h.triggers, h.frames + h.dropped_frames);
+  EXPECT_GE(h.triggers, h.frames + h.dropped_frames);
+}
+
+// One exposure at a time (as on the virtual cell's clock): the lost frame's timeout passes before
+// the next exposure fires, so frame 3's time is a frame timeout after frame 1's, not a period.
+TEST_F(LaserProfilometer, OneAtATimeTheNextExposureWaitsForTheLostFramesTimeout) {
+  start(
+      "{ frame_rate_hz: 100, exposures_in_flight: 1, frame_timeout_ms: 150, "
+      "virtual_fault: drop-frame, virtual_fault_at: 2 }");
+  const std::vector<Profile> profiles = take(*sensor_, 4);
+  ASSERT_EQ(profiles.size(), 4u);
+  EXPECT_EQ(frame_ids(profiles), (std::vector<std::uint64_t>{0, 1, 3, 4}));
+  EXPECT_GE(profiles[2].trigger_time - profiles[1].trigger_time, 150ms);
+  const SensorHealthReport h = health();
+  EXPECT_EQ(h.dropped_frames, 1u);
+  EXPECT_EQ(h.triggers, h.frames + h.dropped_frames);  // nothing else in flight
+}
+
+// A camera that sends nothing (a trigger wired to the wrong line, a firewall on the stream) is
+// refused when the sensor starts, with the causes to check; one that stops later times out.
+TEST_F(LaserProfilometer, ACameraThatSendsNothingIsRefusedAtTheStart) {
+  auto library = PluginLibrary::open(LASER_PROFILOMETER_PLUGIN);
+  ASSERT_TRUE(library.ok());
+  std::vector<Diagnostic> diagnostics;
+  const ParamSet resolved = validate_params(
+      YAML::Load("{ virtual_fault: camera-silent, virtual_fault_at: 0, start_timeout_ms: 300 }"),
+      (*library)->info(), "params", {}, diagnostics);
+  ASSERT_TRUE(diagnostics.empty()) << diagnostics.front().message;
+  auto instance = instantiate<SensorInstance>(*library, "head");
+  ASSERT_TRUE(instance.ok());
+  ASSERT_TRUE((*instance)->configure(resolved).ok());
+  const Status s = (*instance)->activate();
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("sent no frame within 300 ms of the start"), std::string::npos)
+      << s.error().message;
+  EXPECT_NE(s.error().message.find("trigger wiring"), std::string::npos) << s.error().message;
+}
+
+TEST_F(LaserProfilometer, ACameraThatFallsSilentTimesOutAndCountsItsLostFrames) {
+  start(
+      "{ frame_rate_hz: 100, frame_timeout_ms: 50, virtual_fault: camera-silent, "
+      "virtual_fault_at: 3 }");
+  EXPECT_EQ(take(*sensor_, 3).size(), 3u);
+  auto p = sensor_->next_profile(300ms);
+  ASSERT_FALSE(p.ok());
+  EXPECT_EQ(p.error().code, ErrorCode::timeout);
+  EXPECT_NE(p.error().what().find("no frame from Aravis-Fake"), std::string::npos)
+      << p.error().what();
+  // Every exposure of those 300 ms expired: at least a few, counted as dropped.
+  EXPECT_GE(health().dropped_frames, 3u);
 }
 
 // The head goes silent (a cut cable, hung firmware) or overheats: the laser goes off and the
