@@ -10,6 +10,8 @@ add_executable(seamtrack
   command_demo.cpp
   command_plugins.cpp
   command_scan.cpp
+  command_validate.cpp
+  lap_validation.cpp
   scan_job.cpp
   cell_session.cpp
   point_cloud.cpp

@@ -265,3 +265,43 @@ TEST(Cli, BadWorldControllerSettingsAreReportedAtTheirKey) {
 }
 
 }  // namespace
+
+namespace {
+
+// Issue 7: the acceptance fields of `seamtrack validate lap-seam`, on a short run (the full
+// experiment's numbers are in docs/seam.md).
+TEST(Cli, ValidateLapSeamReportsAccuracyAndRepeatabilityPerPose) {
+  const fs::path out = fs::temp_directory_path() / ("seamtrack-lap-" + std::to_string(::getpid()));
+  const CliRun r = seamtrack(
+      "validate lap-seam '" + (kSourceDir / "examples/cells/validate-lap-seam.yaml").string() +
+      "' --calibration truth --repeats 2 --length 20 --out '" + out.string() + "' --json -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["poses"].size(), 7u) << r.out;
+  const char* names[] = {"REF", "+DZ", "-DZ", "+RX", "-RX", "+RY", "-RY"};
+  for (std::size_t k = 0; k < 7; ++k) {
+    const auto& p = j["poses"][k];
+    EXPECT_EQ(p["name"], names[k]);
+    for (const char* field : {"accuracy_y_mm", "accuracy_z_mm", "repeatability_y_mm",
+                              "repeatability_z_mm", "truth_error_y_mm", "truth_error_z_mm"})
+      ASSERT_TRUE(p[field].is_number()) << field;
+    // With the true calibration the edge is where it is: well within the paper's 0.06 / 0.2 mm.
+    EXPECT_LT(std::abs(p["truth_error_y_mm"].get<double>()), 0.06) << names[k];
+    EXPECT_LT(std::abs(p["truth_error_z_mm"].get<double>()), 0.2) << names[k];
+    EXPECT_GT(p["edges"].get<int>(), 0.9 * p["profiles"].get<int>()) << names[k];
+  }
+  EXPECT_EQ(j["poses"][0]["accuracy_y_mm"].get<double>(), 0.0);  // REF against itself
+  EXPECT_TRUE(fs::exists(out / "lap-seam-validation.png"));
+  EXPECT_TRUE(fs::exists(out / "lap-seam-edges.csv"));
+  fs::remove_all(out);
+}
+
+TEST(Cli, ValidateLapSeamRefusesASceneWithoutALapJoint) {
+  const CliRun r = seamtrack("validate lap-seam '" +
+                             (kSourceDir / "examples/cells/virtual-small-plate.yaml").string() +
+                             "' --calibration truth --repeats 2");
+  EXPECT_NE(r.code, 0);
+  EXPECT_TRUE(has(r.err, "needs a lap-joint scene")) << r.err;
+}
+
+}  // namespace

@@ -3,7 +3,7 @@
 # part of the SDK.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
-add_library(seamtrack-report STATIC calibration_report.cpp)
+add_library(seamtrack-report STATIC calibration_report.cpp validation_plot.cpp)
 add_library(seamtrack::report ALIAS seamtrack-report)
 target_include_directories(seamtrack-report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(seamtrack-report

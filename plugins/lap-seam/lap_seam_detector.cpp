@@ -1,0 +1,156 @@
+#include "lap_seam_detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <fmt/format.h>
+
+namespace seamtrack::lap_seam {
+
+namespace pf = profile_features;
+
+namespace {
+
+struct Candidate {
+  pf::Step step;
+  const pf::Segment* upper = nullptr;
+  const pf::Segment* lower = nullptr;
+  bool upper_first = true;  // the upper sheet comes first in profile order
+  double support = 0;       // the shorter surface's length: how well the step is seen
+};
+
+}  // namespace
+
+Result detect_lap_edge(std::span<const Point> raw, const Options& o) {
+  Result result;
+  if (raw.size() < 2 * o.segments.min_points) {
+    result.message = fmt::format("{} points: too few for two surfaces", raw.size());
+    return result;
+  }
+  // Spatter out, then straight segments; the sheets' surfaces are the long ones.
+  std::vector<Point> points;
+  points.reserve(raw.size());
+  for (std::size_t k : pf::remove_spikes(raw, o.segments.max_step_mm, o.max_spike_points))
+    points.push_back(raw[k]);
+  const std::vector<pf::Segment> segments = pf::segment_lines(points, o.segments);
+  std::vector<pf::Segment> surfaces;
+  for (const pf::Segment& s : segments)
+    if (s.length() >= o.min_surface_mm) surfaces.push_back(s);
+  if (surfaces.size() < 2) {
+    result.message =
+        fmt::format("{} straight surface{} longer than {} mm: no lap joint in view",
+                    surfaces.size(), surfaces.size() == 1 ? "" : "s", o.min_surface_mm);
+    return result;
+  }
+  std::vector<Candidate> candidates;
+  for (const pf::Step& step :
+       pf::find_steps(surfaces, o.min_step_mm, o.max_angle_deg, o.max_span_mm)) {
+    if (std::abs(step.height_mm) > o.max_step_mm) continue;
+    Candidate c;
+    c.step = step;
+    // The upper sheet is the nearer one: the smaller depth.
+    c.upper_first = step.height_mm > 0;
+    c.upper = &surfaces[c.upper_first ? step.before : step.after];
+    c.lower = &surfaces[c.upper_first ? step.after : step.before];
+    c.support = std::min(c.upper->length(), c.lower->length());
+    candidates.push_back(c);
+  }
+  if (candidates.empty()) {
+    result.message = fmt::format(
+        "no step of {}–{} mm between {} surfaces within {}° of each other: no lap joint in view",
+        o.min_step_mm, o.max_step_mm, surfaces.size(), o.max_angle_deg);
+    return result;
+  }
+  const auto best = std::max_element(
+      candidates.begin(), candidates.end(),
+      [](const Candidate& a, const Candidate& b) { return a.support < b.support; });
+  const Candidate& c = *best;
+  const pf::Segment& upper = *c.upper;
+  const pf::Segment& lower = *c.lower;
+
+  // The edge. Where the edge's face is seen (three or more points between the surfaces, off both,
+  // spanning at least 40 % of the step), it is where the upper surface meets the face. Otherwise
+  // it lies between the upper surface's last point and the next point: their middle.
+  const std::size_t inner_first = c.upper_first ? upper.last + 1 : lower.last + 1;
+  const std::size_t inner_last = c.upper_first ? lower.first : upper.first;  // exclusive
+  const double height = std::abs(c.step.height_mm);
+  LapEdge e;
+  const Point upper_end = c.upper_first ? upper.end : upper.start;
+  std::vector<Point> face;
+  for (std::size_t k = inner_first; k < inner_last; ++k)
+    if (upper.line.distance(points[k]) > o.segments.tolerance_mm &&
+        lower.line.distance(points[k]) > o.segments.tolerance_mm &&
+        std::abs(points[k].x() - upper_end.x()) <= 2 * height)
+      face.push_back(points[k]);
+  bool placed = false;
+  if (face.size() >= 3) {
+    double z_min = face.front().y(), z_max = z_min;
+    for (const Point& p : face) z_min = std::min(z_min, p.y()), z_max = std::max(z_max, p.y());
+    auto face_fit = pf::fit_line(face);
+    if (face_fit && z_max - z_min >= 0.4 * height) {
+      if (auto at = pf::intersect(upper.line, face_fit->line, 30.0);
+          at && (*at - upper_end).norm() <= 1.0) {
+        e.edge = *at;
+        e.from_face = true;
+        placed = true;
+      }
+    }
+  }
+  const double spacing = pf::median_spacing(points);
+  if (!placed) {
+    const std::size_t last = c.upper_first ? upper.last : upper.first;
+    const bool has_next = c.upper_first ? last + 1 < points.size() : last > 0;
+    const Point toward = c.upper_first ? upper.line.direction : Point(-upper.line.direction);
+    double step_along = 0.5 * spacing;
+    if (has_next) {
+      const Point& next = points[c.upper_first ? last + 1 : last - 1];
+      const double d = toward.dot(next - upper_end);
+      if (d > 0 && d <= 2.5 * spacing) step_along = 0.5 * d;
+    }
+    e.edge = upper_end + step_along * toward;
+  }
+  e.step_height_mm = lower.line.distance(e.edge);
+  e.gap_mm = std::max(0.0, e.step_height_mm - o.thickness_mm);
+  e.inclination_deg = upper.line.angle_deg();
+  e.upper_on_negative_y = c.upper_first;
+  e.candidates = candidates.size();
+
+  // Confidence: how much of each sheet is seen, how straight they are, how much is missing at the
+  // edge, whether the step fits the sheet, and whether it is the only candidate.
+  std::vector<std::string> doubts;
+  double confidence = std::min(1.0, upper.length() / (2 * o.min_surface_mm)) *
+                      std::min(1.0, lower.length() / (2 * o.min_surface_mm));
+  const double rms = std::max(upper.rms, lower.rms);
+  confidence *= std::clamp(1.0 - rms / o.segments.tolerance_mm, 0.2, 1.0);
+  const double span =
+      c.upper_first ? lower.start.x() - upper.end.x() : upper.start.x() - lower.end.x();
+  if (span > 0.5 * o.max_span_mm) {
+    confidence *= 0.7;
+    doubts.push_back(fmt::format("{:.1f} mm missing at the edge", span));
+  }
+  if (o.thickness_mm > 0 && e.step_height_mm < 0.8 * o.thickness_mm) {
+    confidence *= 0.3;
+    doubts.push_back(fmt::format("step {:.2f} mm, thinner than the {} mm sheet", e.step_height_mm,
+                                 o.thickness_mm));
+  }
+  if (c.step.angle_deg > 5.0) {
+    confidence *= 0.7;
+    doubts.push_back(fmt::format("sheets {:.1f}° apart", c.step.angle_deg));
+  }
+  // Another step seen about as well (not a sliver of the table at the view's end): ambiguous.
+  std::size_t rivals = 0;
+  for (const Candidate& other : candidates)
+    if (&other != &c && other.support >= 0.5 * c.support) ++rivals;
+  if (rivals > 0) {
+    confidence *= 0.3;
+    doubts.push_back(fmt::format("{} candidate edges", rivals + 1));
+  }
+  e.confidence = std::clamp(confidence, 0.0, 1.0);
+  result.message =
+      doubts.empty() ? "lap edge" : fmt::format("lap edge; {}", fmt::join(doubts, "; "));
+  result.edge = e;
+  return result;
+}
+
+}  // namespace seamtrack::lap_seam
