@@ -26,18 +26,21 @@ using namespace std::chrono_literals;
 
 class LaserProfilometer : public ::testing::Test {
  protected:
-  // Configured and active, with `params` (YAML flow map) over the defaults.
-  void start(const std::string& params) {
+  // An instance in sensor_ and `params` (YAML flow map) over the defaults, resolved.
+  void instance_with(const std::string& params) {
     auto library = PluginLibrary::open(LASER_PROFILOMETER_PLUGIN);
     ASSERT_TRUE(library.ok()) << library.error().what();
     std::vector<Diagnostic> diagnostics;
-    const ParamSet resolved =
-        validate_params(YAML::Load(params), (*library)->info(), "params", {}, diagnostics);
+    resolved_ = validate_params(YAML::Load(params), (*library)->info(), "params", {}, diagnostics);
     ASSERT_TRUE(diagnostics.empty()) << diagnostics.front().message;
     auto instance = instantiate<SensorInstance>(*library, "head");
     ASSERT_TRUE(instance.ok()) << instance.error().what();
     sensor_ = std::move(instance).value();
-    const Status configured = sensor_->configure(resolved);
+  }
+  // Configured and active.
+  void start(const std::string& params) {
+    ASSERT_NO_FATAL_FAILURE(instance_with(params));
+    const Status configured = sensor_->configure(resolved_);
     ASSERT_TRUE(configured.ok()) << configured.error().what();
     const Status activated = sensor_->activate();
     ASSERT_TRUE(activated.ok()) << activated.error().what();
@@ -48,6 +51,7 @@ class LaserProfilometer : public ::testing::Test {
     return h ? h->health() : SensorHealthReport{};
   }
   std::unique_ptr<SensorInstance> sensor_;
+  ParamSet resolved_;
 };
 
 // Profiles in order: frame IDs from 0 (the warm-up exposures of the start not counted), each
@@ -137,17 +141,10 @@ TEST_F(LaserProfilometer, OneAtATimeTheNextExposureWaitsForTheLostFramesTimeout)
 // A camera that sends nothing (a trigger wired to the wrong line, a firewall on the stream) is
 // refused when the sensor starts, with the causes to check; one that stops later times out.
 TEST_F(LaserProfilometer, ACameraThatSendsNothingIsRefusedAtTheStart) {
-  auto library = PluginLibrary::open(LASER_PROFILOMETER_PLUGIN);
-  ASSERT_TRUE(library.ok());
-  std::vector<Diagnostic> diagnostics;
-  const ParamSet resolved = validate_params(
-      YAML::Load("{ virtual_fault: camera-silent, virtual_fault_at: 0, start_timeout_ms: 300 }"),
-      (*library)->info(), "params", {}, diagnostics);
-  ASSERT_TRUE(diagnostics.empty()) << diagnostics.front().message;
-  auto instance = instantiate<SensorInstance>(*library, "head");
-  ASSERT_TRUE(instance.ok());
-  ASSERT_TRUE((*instance)->configure(resolved).ok());
-  const Status s = (*instance)->activate();
+  ASSERT_NO_FATAL_FAILURE(instance_with(
+      "{ virtual_fault: camera-silent, virtual_fault_at: 0, start_timeout_ms: 300 }"));
+  ASSERT_TRUE(sensor_->configure(resolved_).ok());
+  const Status s = sensor_->activate();
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().message.find("sent no frame within 300 ms of the start"), std::string::npos)
       << s.error().message;
@@ -215,16 +212,9 @@ TEST_F(LaserProfilometer, CapturesTheHeadsCanTrafficAsPcap) {
 }
 
 TEST_F(LaserProfilometer, FaultsNeedTheSimulatedHardware) {
-  auto library = PluginLibrary::open(LASER_PROFILOMETER_PLUGIN);
-  ASSERT_TRUE(library.ok());
-  std::vector<Diagnostic> diagnostics;
-  const ParamSet resolved = validate_params(
-      YAML::Load("{ camera: 192.0.2.1, trigger: gpiod, virtual_fault: drop-frame }"),
-      (*library)->info(), "params", {}, diagnostics);
-  ASSERT_TRUE(diagnostics.empty());
-  auto instance = instantiate<SensorInstance>(*library, "head");
-  ASSERT_TRUE(instance.ok());
-  const Status s = (*instance)->configure(resolved);
+  ASSERT_NO_FATAL_FAILURE(
+      instance_with("{ camera: 192.0.2.1, trigger: gpiod, virtual_fault: drop-frame }"));
+  const Status s = sensor_->configure(resolved_);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().message.find("needs the fake camera"), std::string::npos)
       << s.error().message;
