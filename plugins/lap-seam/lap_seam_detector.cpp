@@ -121,8 +121,9 @@ Result detect_lap_edge(std::span<const Point> raw, const Options& o) {
   std::vector<std::string> doubts;
   double confidence = std::min(1.0, upper.length() / (2 * o.min_surface_mm)) *
                       std::min(1.0, lower.length() / (2 * o.min_surface_mm));
-  const double rms = std::max(upper.rms, lower.rms);
-  confidence *= std::clamp(1.0 - rms / o.segments.tolerance_mm, 0.2, 1.0);
+  // The tolerance is about three times the noise: noise up to a third of it is expected.
+  const double rms = std::max(upper.rms, lower.rms), tol = o.segments.tolerance_mm;
+  confidence *= std::clamp(1.0 - (rms - tol / 3) / (2 * tol / 3), 0.2, 1.0);
   const double span =
       c.upper_first ? lower.start.x() - upper.end.x() : upper.start.x() - lower.end.x();
   if (span > 0.5 * o.max_span_mm) {
