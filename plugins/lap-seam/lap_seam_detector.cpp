@@ -97,18 +97,15 @@ Result detect_lap_edge(std::span<const Point> raw, const Options& o) {
       }
     }
   }
-  const double spacing = pf::median_spacing(points);
   if (!placed) {
-    const std::size_t last = c.upper_first ? upper.last : upper.first;
-    const bool has_next = c.upper_first ? last + 1 < points.size() : last > 0;
+    // The next column would have shown the upper surface one column further on: the edge lies
+    // within that column, whatever the next point shows (the lower sheet, after a shadow or not).
+    // The column's width there is the upper surface's own point spacing at its end.
+    const std::size_t n = std::min<std::size_t>(upper.count(), 12);
+    const std::size_t from = c.upper_first ? upper.last + 1 - n : upper.first;
+    const double spacing = pf::median_spacing(std::span<const Point>(points).subspan(from, n));
     const Point toward = c.upper_first ? upper.line.direction : Point(-upper.line.direction);
-    double step_along = 0.5 * spacing;
-    if (has_next) {
-      const Point& next = points[c.upper_first ? last + 1 : last - 1];
-      const double d = toward.dot(next - upper_end);
-      if (d > 0 && d <= 2.5 * spacing) step_along = 0.5 * d;
-    }
-    e.edge = upper_end + step_along * toward;
+    e.edge = upper_end + 0.5 * spacing * toward;
   }
   e.step_height_mm = lower.line.distance(e.edge);
   e.gap_mm = std::max(0.0, e.step_height_mm - o.thickness_mm);
