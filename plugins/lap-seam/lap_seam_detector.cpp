@@ -71,7 +71,7 @@ Result detect_lap_edge(std::span<const Point> raw, const Options& o) {
 
   // The edge. Where the edge's face is seen (three or more points between the surfaces, off both,
   // spanning at least 40 % of the step), it is where the upper surface meets the face. Otherwise
-  // it lies between the upper surface's last point and the next point: their middle.
+  // it is half a column past the upper surface's last point (below).
   const std::size_t inner_first = c.upper_first ? upper.last + 1 : lower.last + 1;
   const std::size_t inner_last = c.upper_first ? lower.first : upper.first;  // exclusive
   const double height = std::abs(c.step.height_mm);
