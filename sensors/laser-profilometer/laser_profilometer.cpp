@@ -238,6 +238,7 @@ class LaserProfilometer final : public Sensor, public SensorModel, public Sensor
       // One fake camera per host (its GVCP port): wait for another run's to finish.
       lp::FakeCameraOptions fake_options;
       fake_options.port_wait = 120s;
+      fake_options.on_wait = [this](const std::string& what) { log().info("{}", what); };
       auto fake = lp::FakeCamera::start(*clock_, draw, fake_options);
       if (!fake) return fake.error().with_source("camera");
       virtual_->camera = std::move(fake).value();

@@ -260,7 +260,15 @@ Result<std::unique_ptr<FakeCamera>> FakeCamera::start(Clock& clock, FrameRendere
                       std::string(kSource));
   auto state = std::make_unique<State>();
   state->lock_fd = lock_fd;
+  bool told = false;
   while (::flock(lock_fd, LOCK_EX | LOCK_NB) != 0 || !gvcp_port_free(options.interface_address)) {
+    if (!told && options.on_wait && options.port_wait > Duration::zero()) {
+      options.on_wait(fmt::format(
+          "UDP {}:{} (GVCP) is in use by another fake camera or GigE Vision program on this "
+          "host: waiting up to {} s for it",
+          options.interface_address, kGvcpPort, options.port_wait.count() / 1000000000));
+      told = true;
+    }
     if (Timestamp::now() >= give_up)
       return make_error(
           ErrorCode::unavailable,

@@ -45,6 +45,8 @@ struct FakeCameraOptions {
   // that the port is free, waiting up to this long for another process's camera to go (0: fail
   // at once).
   Duration port_wait = Duration(0);
+  // Told once, with what is waited for, when start() has to wait for the port (for a log line).
+  std::function<void(const std::string&)> on_wait;
 };
 
 struct FakeCameraCounters {
