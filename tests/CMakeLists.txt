@@ -34,8 +34,8 @@ target_compile_definitions(scan_tests PRIVATE
 add_dependencies(scan_tests seamtrack ${plugins})
 gtest_discover_tests(scan_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 600)
 
-# `seamtrack calibrate` end to end on the virtual cell: profile mode on the small plate in the
-# default suite (about 20 s); the dirty plate, the large plate and image mode labelled slow.
+# `seamtrack calibrate` end to end on the virtual cell: half a minute or more per test, so every
+# suite that solves a whole calibration is labelled slow (the quick loop keeps the Solve.* unit tests).
 foreach(suite calibrate calibrate_slow profilometer_cell)
   add_executable(${suite}_tests integration/${suite}_test.cpp)
   target_include_directories(${suite}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/integration
@@ -49,7 +49,7 @@ foreach(suite calibrate calibrate_slow profilometer_cell)
     SEAMTRACK_PROGRAM="$<TARGET_FILE:seamtrack>")
   add_dependencies(${suite}_tests seamtrack ${plugins})
 endforeach()
-gtest_discover_tests(calibrate_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+gtest_discover_tests(calibrate_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 900)
 gtest_discover_tests(calibrate_slow_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 1800)
 # The laser-profilometer plugin on the virtual cell: one fake GigE Vision camera at a time.
 gtest_discover_tests(profilometer_cell_tests DISCOVERY_TIMEOUT 60

@@ -81,5 +81,5 @@ if(SEAMTRACK_CLANGXX AND SEAMTRACK_BUILD_TESTS AND BUILD_TESTING AND NOT SEAMTRA
   add_test(NAME hses.fuzz
            COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
                    ${fuzz_binary} -max_total_time=60 -seed=1 -rss_limit_mb=2048 -print_final_stats=1)
-  set_tests_properties(hses.fuzz PROPERTIES TIMEOUT 180)
+  set_tests_properties(hses.fuzz PROPERTIES LABELS slow TIMEOUT 180)
 endif()
