@@ -75,3 +75,5 @@ add_subdirectory(virtual-cell)
 add_subdirectory(calibration-history)
 # Hardware I/O for sensor plugins: CAN and the GPIO trigger line.
 add_subdirectory(io)
+# Weld paths, path teaching and real-time seam tracking.
+add_subdirectory(tracking)

@@ -96,6 +96,11 @@ add_test(NAME cli.bench_acquisition
          COMMAND seamtrack bench acquisition --rate 100 --profiles 20 --json -)
 set_tests_properties(cli.bench_acquisition PROPERTIES RESOURCE_LOCK aravis_fake_camera TIMEOUT 120
   PASS_REGULAR_EXPRESSION "\"one_at_a_time\": {[^}]*\"profiles_per_s\": [0-9].*\"speedup\": [0-9]")
+# `seamtrack bench tracking` runs both runs and reports the acceptance fields (no timing asserted).
+add_test(NAME cli.bench_tracking
+         COMMAND seamtrack bench tracking --profiles 500 --json -)
+set_tests_properties(cli.bench_tracking PROPERTIES TIMEOUT 120
+  PASS_REGULAR_EXPRESSION "\"detection_only\": {[^}]*}.*\"latency_median_ms\": [0-9].*\"latency_p99_ms\": [0-9].*\"profiles_per_s\": [0-9]")
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cone-plate-params.yaml "plate: cone-plate-small\n")
 add_test(NAME conformance.cone-plate
          COMMAND seamtrack plugins --check $<TARGET_FILE:cone-plate>

@@ -16,13 +16,14 @@ add_executable(seamtrack
   cell_session.cpp
   point_cloud.cpp
   scanner.cpp
+  tracking_bench.cpp
   svg_chart.cpp
   virtual_controller.cpp
   manifest_report.hpp)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 target_link_libraries(seamtrack PRIVATE seamtrack_host seamtrack-virtual line-extraction-bench
   yrc-emulator yaskawa-hses-bench
-  seamtrack-history seamtrack::report
+  seamtrack-history seamtrack::report seamtrack::tracking
   CLI11::CLI11 nlohmann_json::nlohmann_json opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(seamtrack PRIVATE
   SEAMTRACK_SOURCE_CELLS_DIR="${PROJECT_SOURCE_DIR}/examples/cells"

@@ -18,6 +18,7 @@
 #include "seamtrack/host/manifest.hpp"
 #include "seamtrack/host/plugin_registry.hpp"
 #include "seamtrack/virtual/renderer.hpp"
+#include "tracking_bench.hpp"
 
 namespace seamtrack::cli {
 
@@ -315,9 +316,41 @@ client_overhead_us (the client's encode, decode, match and parse per read, no ne
   seamtrack bench acquisition --rate 210 --json bench.json
 JSON: one_at_a_time and in_flight_run (each profiles_per_s, latency_median_ms and latency_p99_ms
 from trigger edge to profile, dropped), speedup (profiles per second, in flight over one at a time).)");
+  auto* tracking = bench->add_subcommand(
+      "tracking",
+      "a 1 kHz profile stream through the lap-seam detector, the look-ahead buffer, the tracker "
+      "and path correction, beside detection alone");
+  auto tracking_options = std::make_shared<TrackingBenchOptions>();
+  tracking->add_option("--rate", tracking_options->rate_hz, "profiles per second")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 20000.0));
+  tracking->add_option("--profiles", tracking_options->profiles, "profiles per run")
+      ->capture_default_str()
+      ->check(CLI::Range(100, 1000000));
+  tracking->add_option("--points", tracking_options->points, "points per profile")
+      ->capture_default_str()
+      ->check(CLI::Range(64, 8192));
+  tracking->footer(R"(Example:
+  seamtrack bench tracking --json bench.json
+JSON: latency_median_ms, latency_p99_ms (trigger stamp to the correction accepted by the robot
+link), profiles_per_s, dropped, stages_median_us, and detection_only (the baseline: the same
+stream through detection alone) with p99_ratio (chain over baseline).)");
   return [options, extraction, rendering, render_options, calibration, calibration_manifest, hses,
-          hses_options, acquisition, acquisition_options, &global] {
+          hses_options, acquisition, acquisition_options, tracking, tracking_options, &global] {
     Output out(global.json);
+    if (tracking->parsed()) {
+      out.say("bench tracking: {:.0f} Hz, {} profiles of {} points per run, lap-seam detector",
+              tracking_options->rate_hz, tracking_options->profiles, tracking_options->points);
+      auto r = bench_tracking(*tracking_options, out);
+      if (!r) {
+        out.fail(r.error());
+        return out.finish({{"error", r.error().what()}}, exit_code_for(r.error()));
+      }
+      out.say("tracking p99 {:.3f} ms ({:.2f}x detection alone), {:.0f} profiles/s",
+              (*r)["latency_p99_ms"].get<double>(), (*r)["p99_ratio"].get<double>(),
+              (*r)["profiles_per_s"].get<double>());
+      return out.finish(*r, kSuccess);
+    }
     if (acquisition->parsed()) {
       out.say(
           "bench acquisition: laser-profilometer, fake camera on 127.0.0.1, {:.0f} Hz, {} "

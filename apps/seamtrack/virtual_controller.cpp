@@ -43,6 +43,10 @@ class VirtualController::Arm final : public yaskawa::EmulatedArm, public virtual
     const std::lock_guard held(mutex_);
     arm_.stop(clock_.now());
   }
+  void set_path_offset(const Eigen::Vector3d& offset_mm) override {
+    const std::lock_guard held(mutex_);
+    arm_.set_path_offset(offset_mm, clock_.now());
+  }
   [[nodiscard]] std::optional<Pose> true_flange_at(Timestamp t) const override {
     const std::lock_guard held(mutex_);
     return arm_.true_at(t);

@@ -69,6 +69,7 @@ Status SimulatedArmOptions::validate() const {
   check.non_negative("repeatability_deg", repeatability_deg);
   check.non_negative("pose_error_mm", pose_error_mm);
   check.non_negative("pose_error_deg", pose_error_deg);
+  check.non_negative("interpolation_cycle_ms", interpolation_cycle_ms);
   return check.status();
 }
 
@@ -91,7 +92,7 @@ Status SimulatedArm::move_linear(const Pose& target, double speed_mm_s, Timestam
     return make_error(ErrorCode::invalid_state,
                       "a move is still running; wait until is_moving() is false, or stop()");
   start_error_ = error_at(now);
-  start_ = nominal_at(now);
+  start_ = programmed_at(now);
   target_ = target;
   if (options_.pose_error_mm > 0 || options_.pose_error_deg > 0)
     target_error_ = random_displacement(move_rng_, options_.pose_error_mm, options_.pose_error_deg);
@@ -113,8 +114,22 @@ double SimulatedArm::move_duration_s(const SimulatedArmOptions& options, double 
 
 void SimulatedArm::stop(Timestamp now) {
   start_error_ = target_error_ = error_at(now);
-  start_ = target_ = nominal_at(now);
+  start_ = target_ = programmed_at(now);
   t0_ = t1_ = now;
+}
+
+void SimulatedArm::set_path_offset(const Eigen::Vector3d& offset_mm, Timestamp now) {
+  const Timestamp effective = now + Duration(std::llround(options_.interpolation_cycle_ms * 1e6));
+  while (!offsets_.empty() && offsets_.back().first >= effective) offsets_.pop_back();
+  offsets_.emplace_back(effective, offset_mm);
+  while (offsets_.size() > 2 && offsets_[1].first < effective - std::chrono::seconds(1))
+    offsets_.pop_front();
+}
+
+Eigen::Vector3d SimulatedArm::path_offset_at(Timestamp t) const {
+  for (auto it = offsets_.rbegin(); it != offsets_.rend(); ++it)
+    if (it->first <= t) return it->second;
+  return Eigen::Vector3d::Zero();
 }
 
 double SimulatedArm::progress(Timestamp t) const {
@@ -128,8 +143,14 @@ double SimulatedArm::progress(Timestamp t) const {
   return 0.5 * ramp_acceleration_ * ramp_s_ * ramp_s_ + rate_ * (s - ramp_s_);
 }
 
-Pose SimulatedArm::nominal_at(Timestamp t) const {
+Pose SimulatedArm::programmed_at(Timestamp t) const {
   return interpolate(start_, target_, progress(t));
+}
+
+Pose SimulatedArm::nominal_at(Timestamp t) const {
+  Pose p = programmed_at(t);
+  p.translation() += path_offset_at(t);
+  return p;
 }
 
 Pose SimulatedArm::error_at(Timestamp t) const {

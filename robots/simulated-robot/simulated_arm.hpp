@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <deque>
 #include <random>
 
 #include "seamtrack/error.hpp"
@@ -30,6 +31,8 @@ struct SimulatedArmOptions {
   double pose_error_mm = 0;          // sigma of the true positioning error of each move, per axis
   double pose_error_deg = 0;         // ... of its orientation
   std::uint64_t seed = 1;            // noise generator seed
+  // Path correction: an offset takes effect one interpolation cycle after its command.
+  double interpolation_cycle_ms = 4.0;
 
   [[nodiscard]] Status validate() const;
 };
@@ -53,7 +56,15 @@ class SimulatedArm {
   static double move_duration_s(const SimulatedArmOptions& options, double distance_mm,
                                 double rotation_deg, double speed_mm_s);
 
-  // Noise-free pose at time t.
+  // Path correction: from one interpolation cycle after `now` on, the flange is `offset_mm` (base
+  // frame) away from the programmed path, until the next offset. Moves keep it: it is an offset
+  // of the path, not a move.
+  void set_path_offset(const Eigen::Vector3d& offset_mm, Timestamp now);
+  [[nodiscard]] Eigen::Vector3d path_offset_at(Timestamp t) const;
+
+  // The programmed path at time t: the move's interpolation, without the path offset.
+  [[nodiscard]] Pose programmed_at(Timestamp t) const;
+  // Noise-free pose at time t: the programmed path plus the path offset.
   [[nodiscard]] Pose nominal_at(Timestamp t) const;
   // nominal_at(t) disturbed by the repeatability noise (advances the noise generator): what the
   // controller reports.
@@ -74,6 +85,9 @@ class SimulatedArm {
   // The current move's profile in fractions of the move: cruise rate (1/s), ramp duration (s)
   // and the ramps' acceleration (1/s²); ramp_s_ = 0 for constant speed.
   double duration_s_ = 0, rate_ = 0, ramp_s_ = 0, ramp_acceleration_ = 0;
+  // Path offsets with the time each takes effect, oldest first; those older than a second before
+  // the newest are forgotten (nothing asks about the pose that long ago).
+  std::deque<std::pair<Timestamp, Eigen::Vector3d>> offsets_;
   std::mt19937_64 rng_;       // report noise
   std::mt19937_64 move_rng_;  // positioning errors: apart, so polling does not change the truth
 };

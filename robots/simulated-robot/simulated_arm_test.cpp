@@ -220,5 +220,35 @@ TEST(SimulatedArm, PositioningErrorsAreDeterministicForASeed) {
   EXPECT_FALSE(a.true_at(kT0 + 2s).isApprox(c.true_at(kT0 + 2s), 1e-9));
 }
 
+TEST(SimulatedArm, APathOffsetMovesTheFlangeOneCycleLaterAndMovesKeepIt) {
+  SimulatedArm arm(noiseless(), kT0);  // 4 ms interpolation cycle
+  const Pose home = arm.nominal_at(kT0);
+  ASSERT_TRUE(arm.move_linear(shifted(home, 100, 0, 0), 50, kT0));  // 2 s
+  arm.set_path_offset({0, 1.5, -0.5}, kT0 + 500ms);
+  // Not yet at the command, one cycle later it is there; the programmed path is unchanged.
+  EXPECT_TRUE(arm.nominal_at(kT0 + 503ms)
+                  .translation()
+                  .isApprox(home.translation() + Eigen::Vector3d(25.15, 0, 0), 1e-9));
+  const Pose later = arm.nominal_at(kT0 + 1000ms);
+  EXPECT_TRUE(later.translation().isApprox(home.translation() + Eigen::Vector3d(50, 1.5, -0.5)));
+  EXPECT_TRUE(arm.programmed_at(kT0 + 1000ms)
+                  .translation()
+                  .isApprox(home.translation() + Eigen::Vector3d(50, 0, 0)));
+  // The true pose and the reports carry it too.
+  EXPECT_NEAR((arm.true_at(kT0 + 1000ms).translation() - later.translation()).norm(), 0, 1e-9);
+  EXPECT_TRUE(arm.measured_at(kT0 + 1000ms).translation().isApprox(later.translation()));
+  // A new move starts from the programmed end, and the offset stays on.
+  ASSERT_TRUE(arm.move_linear(shifted(home, 100, 10, 0), 50, kT0 + 2000ms));
+  EXPECT_TRUE(arm.nominal_at(kT0 + 2100ms)
+                  .translation()
+                  .isApprox(home.translation() + Eigen::Vector3d(100, 5 + 1.5, -0.5)));
+  arm.set_path_offset(Eigen::Vector3d::Zero(), kT0 + 2100ms);
+  EXPECT_TRUE(arm.nominal_at(kT0 + 2200ms)
+                  .translation()
+                  .isApprox(home.translation() + Eigen::Vector3d(100, 10, 0)));
+  // The past stays as it was: a render of an earlier trigger sees the offset of its time.
+  EXPECT_NEAR(arm.path_offset_at(kT0 + 1000ms).y(), 1.5, 1e-12);
+}
+
 }  // namespace
 }  // namespace seamtrack::sim

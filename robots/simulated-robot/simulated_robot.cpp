@@ -1,6 +1,7 @@
 // simulated-robot: the in-process robot link of the virtual cell (motion model in simulated_arm).
 // In a cell with a `world:` section it runs on the world's simulated clock, takes its noise from
 // the world's noise model and publishes its true flange pose for the simulated profilometer.
+// Capabilities: motion, and path correction (an offset of the programmed path, for the tracker).
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -33,9 +34,17 @@ constexpr ParamSpec kParams[] = {
                   "standard deviation of the orientation noise of each reported pose, per axis"),
     param::integer("seed", "", static_cast<std::int64_t>(kDefaults.seed), {0, 4294967295.0},
                    "seed of the noise generator"),
+    param::number("max_path_offset_mm", "mm", 10.0, {0.0, 100.0},
+                  "path correction: the largest offset from the programmed path, per axis; a "
+                  "larger one is refused"),
+    param::number("interpolation_cycle_ms", "ms", kDefaults.interpolation_cycle_ms, {0.0, 100.0},
+                  "path correction: an offset takes effect this long after its command"),
 };
 
-class SimulatedRobot final : public RobotLink, public Motion, public virtual_cell::ArmTruth {
+class SimulatedRobot final : public RobotLink,
+                             public Motion,
+                             public PathCorrection,
+                             public virtual_cell::ArmTruth {
  public:
   ~SimulatedRobot() override { detach(); }
 
@@ -46,7 +55,11 @@ class SimulatedRobot final : public RobotLink, public Motion, public virtual_cel
     auto sigma_mm = params.get_number("repeatability_mm");
     auto sigma_deg = params.get_number("repeatability_deg");
     auto seed = params.get_integer("seed");
-    if (Status s = first_error(home, speed, rotation, sigma_mm, sigma_deg, seed); !s) return s;
+    auto max_offset = params.get_number("max_path_offset_mm");
+    auto cycle = params.get_number("interpolation_cycle_ms");
+    if (Status s = first_error(home, speed, rotation, sigma_mm, sigma_deg, seed, max_offset, cycle);
+        !s)
+      return s;
     SimulatedArmOptions options;
     std::copy_n(home->begin(), options.home.size(), options.home.begin());
     options.max_speed_mm_s = *speed;
@@ -54,6 +67,8 @@ class SimulatedRobot final : public RobotLink, public Motion, public virtual_cel
     options.repeatability_mm = *sigma_mm;
     options.repeatability_deg = *sigma_deg;
     options.seed = static_cast<std::uint64_t>(*seed);
+    options.interpolation_cycle_ms = *cycle;
+    max_path_offset_mm_ = *max_offset;
     world_ = virtual_cell::current_world();
     clock_ = &system_clock();
     time_offset_ = Duration(0);
@@ -78,6 +93,7 @@ class SimulatedRobot final : public RobotLink, public Motion, public virtual_cel
     {
       std::lock_guard lock(mutex_);
       arm_.emplace(options, clock_->now());
+      offset_ = {};
       jitter_rng_.seed(options.seed ^ 0x7133e5ULL);
     }
     if (world_) world_->attach_arm(this);
@@ -116,13 +132,36 @@ class SimulatedRobot final : public RobotLink, public Motion, public virtual_cel
     arm_->stop(clock_->now());
     return {};
   }
+  Status set_path_offset(const Eigen::Vector3d& offset_mm, Duration data_age) override {
+    if (!offset_mm.allFinite())
+      return make_error(ErrorCode::invalid_argument, "the path offset is not finite");
+    if (offset_mm.cwiseAbs().maxCoeff() > max_path_offset_mm_)
+      return make_error(
+          ErrorCode::invalid_argument,
+          fmt::format("path offset [{:.3f}, {:.3f}, {:.3f}] mm is beyond the "
+                      "controller's ±{} mm (max_path_offset_mm)",
+                      offset_mm.x(), offset_mm.y(), offset_mm.z(), max_path_offset_mm_));
+    std::lock_guard lock(mutex_);
+    arm_->set_path_offset(offset_mm, clock_->now());
+    offset_.offset_mm = offset_mm;
+    offset_.data_age = data_age;
+    ++offset_.commands;
+    return {};
+  }
+  Status clear_path_offset() override {
+    return set_path_offset(Eigen::Vector3d::Zero(), Duration(0));
+  }
+  [[nodiscard]] PathOffsetState path_offset() const override {
+    std::lock_guard lock(mutex_);
+    return offset_;
+  }
   [[nodiscard]] std::optional<Pose> true_flange_at(Timestamp t) const override {
     std::lock_guard lock(mutex_);
     if (!arm_) return std::nullopt;
     return arm_->true_at(t);
   }
   void* query_capability(std::string_view id) noexcept override {
-    return provide_capabilities<Motion>(this, id);
+    return provide_capabilities<Motion, PathCorrection>(this, id);
   }
 
  private:
@@ -139,6 +178,8 @@ class SimulatedRobot final : public RobotLink, public Motion, public virtual_cel
   Duration time_offset_{0};
   double jitter_ms_ = 0;
   std::mt19937_64 jitter_rng_;
+  double max_path_offset_mm_ = 10;
+  PathOffsetState offset_;
 };
 
 }  // namespace

@@ -296,6 +296,12 @@ Answer ControllerState::access_position_variable(const Request& r) {
                                          index, kPositionVariables - 1)));
   if (r.header.service == Service::set_attribute_all) {
     p_[index] = parsed<PositionVariableWrite>(r).position;
+    // The weld job's shift variable: its base-frame X, Y, Z move the path (SFTON ... BF).
+    if (static_cast<int>(index) == options_.shift_variable) {
+      const auto* c = std::get_if<CartesianPosition>(&*p_[index]);
+      if (c && c->frame == CartesianFrame::base)
+        arm_.set_path_offset({c->pose.x_mm, c->pose.y_mm, c->pose.z_mm});
+    }
     return accept(r, reply_to(r.header));
   }
   if (!p_[index]) return refuse(r, undefined_position_variable(index));

@@ -38,4 +38,9 @@ void StandaloneArm::stop() {
   arm_.stop(clock_.now());
 }
 
+void StandaloneArm::set_path_offset(const Eigen::Vector3d& offset_mm) {
+  const std::lock_guard held(mutex_);
+  arm_.set_path_offset(offset_mm, clock_.now());
+}
+
 }  // namespace seamtrack::yaskawa

@@ -26,6 +26,9 @@ class EmulatedArm {
   virtual bool is_moving() = 0;
   // Ends the move where the arm is.
   virtual void stop() = 0;
+  // Shifts the path by `offset_mm` (base frame) from the next interpolation cycle on, as a running
+  // job's SFTON does when the host rewrites its shift variable (docs/yaskawa.md).
+  virtual void set_path_offset(const Eigen::Vector3d& offset_mm) = 0;
 };
 
 // A sim::SimulatedArm on `clock` (system_clock() for a real-time emulator), guarded by a mutex.
@@ -43,6 +46,7 @@ class StandaloneArm final : public EmulatedArm {
   Status move_linear(const Pose& target, double speed_mm_s) override;
   bool is_moving() override;
   void stop() override;
+  void set_path_offset(const Eigen::Vector3d& offset_mm) override;
 
  private:
   StandaloneArm(const sim::SimulatedArmOptions& options, Clock& clock)

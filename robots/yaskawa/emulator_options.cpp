@@ -30,6 +30,8 @@ Status EmulatorOptions::validate() const {
           position_reply_size, "must be 44 (6 axes) or 52 (8 axes)");
   require(std::isfinite(full_joint_speed_mm_s) && full_joint_speed_mm_s > 0,
           "full_joint_speed_mm_s", full_joint_speed_mm_s, "must be > 0");
+  require(shift_variable >= -1 && shift_variable <= 127, "shift_variable", shift_variable,
+          "must be a P variable, 0-127, or -1 for none");
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     const EmulatedJob& job = jobs[i];
     require(!job.name.empty() && job.name.size() <= 32 && job.name.find('\0') == std::string::npos,

@@ -47,6 +47,10 @@ struct EmulatorOptions {
   std::vector<EmulatedJob> jobs = {{"TEST", 1.0}};
   // A joint move (0x8A instance 1) is executed as a straight line; at 100 % it runs at this speed.
   double full_joint_speed_mm_s = 250;
+  // The P variable the running weld job shifts its path by (as `SFTON P010 BF` would): a
+  // base-frame write to it offsets the arm's path by its X, Y, Z from the next interpolation cycle
+  // on (path correction for a seam tracker). -1: none.
+  int shift_variable = 10;
 
   // ok, or one invalid_argument Error (source "EmulatorOptions") naming every broken field, its
   // value and the rule.

@@ -35,6 +35,11 @@ constexpr ParamSpec kParams[] = {
                   "pose-stream capability)"),
     param::number("max_gap_ms", "ms", 100.0, {1.0, 10000.0},
                   "longest interval of the pose stream that is interpolated across"),
+    param::integer("shift_variable", "", 10, {-1, 127},
+                   "path correction: the P variable the weld job shifts its path by (SFTON P010 "
+                   "BF); each offset is written to it in the base frame. -1: no path correction"),
+    param::number("max_path_offset_mm", "mm", 10.0, {0.0, 100.0},
+                  "path correction: the largest offset per axis; a larger one is refused"),
 };
 
 Timestamp monotonic(std::chrono::steady_clock::time_point t) {
@@ -66,7 +71,8 @@ class YaskawaHses final : public RobotLink,
                           public Motion,
                           public Variables,
                           public Jobs,
-                          public PoseStream {
+                          public PoseStream,
+                          public PathCorrection {
  public:
   ~YaskawaHses() override { (void)stop_streaming(); }
 
@@ -79,7 +85,12 @@ class YaskawaHses final : public RobotLink,
     auto speed = params.get_number("max_speed_mm_s");
     auto rate = params.get_number("stream_rate_hz");
     auto gap = params.get_number("max_gap_ms");
-    if (Status s = first_error(host, port, timeout, retries, robot, speed, rate, gap); !s) return s;
+    auto shift = params.get_integer("shift_variable");
+    auto max_offset = params.get_number("max_path_offset_mm");
+    if (Status s =
+            first_error(host, port, timeout, retries, robot, speed, rate, gap, shift, max_offset);
+        !s)
+      return s;
     auto controller = resolve(*host, static_cast<std::uint16_t>(*port));
     if (!controller) return controller.error();
     ClientOptions options;
@@ -93,6 +104,9 @@ class YaskawaHses final : public RobotLink,
     max_speed_mm_s_ = *speed;
     stream_rate_hz_ = *rate;
     max_gap_ = Duration(std::llround(*gap * 1e6));
+    shift_variable_ = static_cast<int>(*shift);
+    max_path_offset_mm_ = *max_offset;
+    offset_ = {};
     // On the virtual cell the link stamps poses on the world's simulated clock, like the
     // simulated robot, so that they meet the simulated profilometer's triggers.
     world_ = virtual_cell::current_world();
@@ -300,8 +314,40 @@ class YaskawaHses final : public RobotLink,
     return s;
   }
 
+  // ---- path correction: the weld job's shift variable ----
+  Status set_path_offset(const Eigen::Vector3d& offset_mm, Duration data_age) override {
+    if (!offset_mm.allFinite())
+      return make_error(ErrorCode::invalid_argument, "the path offset is not finite");
+    if (offset_mm.cwiseAbs().maxCoeff() > max_path_offset_mm_)
+      return make_error(
+          ErrorCode::invalid_argument,
+          fmt::format("path offset [{:.3f}, {:.3f}, {:.3f}] mm is beyond ±{} mm "
+                      "(max_path_offset_mm)",
+                      offset_mm.x(), offset_mm.y(), offset_mm.z(), max_path_offset_mm_));
+    CartesianPosition shift;
+    shift.frame = CartesianFrame::base;
+    shift.pose = {offset_mm.x(), offset_mm.y(), offset_mm.z(), 0, 0, 0};
+    if (Status s = client_->command(
+            PositionVariableWrite{static_cast<std::uint16_t>(shift_variable_), shift});
+        !s)
+      return s;
+    const std::lock_guard held(stream_mutex_);
+    offset_.offset_mm = offset_mm;
+    offset_.data_age = data_age;
+    ++offset_.commands;
+    return {};
+  }
+  Status clear_path_offset() override {
+    return set_path_offset(Eigen::Vector3d::Zero(), Duration(0));
+  }
+  [[nodiscard]] PathOffsetState path_offset() const override {
+    const std::lock_guard held(stream_mutex_);
+    return offset_;
+  }
+
   void* query_capability(std::string_view id) noexcept override {
-    return provide_capabilities<Motion, Variables, Jobs, PoseStream>(this, id);
+    if (id == PathCorrection::capability_id && shift_variable_ < 0) return nullptr;
+    return provide_capabilities<Motion, Variables, Jobs, PoseStream, PathCorrection>(this, id);
   }
 
  private:
@@ -361,6 +407,9 @@ class YaskawaHses final : public RobotLink,
   std::shared_ptr<virtual_cell::World> world_;
   Clock* clock_ = &system_clock();
   std::atomic<bool> link_lost_ = false;
+  int shift_variable_ = 10;
+  double max_path_offset_mm_ = 10;
+  PathOffsetState offset_;  // guarded by stream_mutex_
 
   mutable std::mutex stream_mutex_;
   std::unique_ptr<PoseBuffer> buffer_;

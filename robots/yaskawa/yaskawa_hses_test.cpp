@@ -41,7 +41,8 @@ Controller start_controller(const EmulatorOptions& options = fast_options()) {
 
 std::unique_ptr<host::RobotLinkInstance> link_to(const Endpoint& controller,
                                                  std::int64_t timeout_ms = 50,
-                                                 std::int64_t retries = 2) {
+                                                 std::int64_t retries = 2,
+                                                 std::int64_t shift_variable = 10) {
   auto library = host::PluginLibrary::open(SEAMTRACK_YASKAWA_PLUGIN);
   EXPECT_TRUE(library.ok()) << (library ? "" : library.error().what());
   auto link = host::instantiate<host::RobotLinkInstance>(*library, "r1");
@@ -55,6 +56,8 @@ std::unique_ptr<host::RobotLinkInstance> link_to(const Endpoint& controller,
   p.set("max_speed_mm_s", 250.0);
   p.set("stream_rate_hz", 0.0);
   p.set("max_gap_ms", 100.0);
+  p.set("shift_variable", shift_variable);
+  p.set("max_path_offset_mm", 10.0);
   EXPECT_TRUE((*link)->configure(p).ok());
   return std::move(link).value();
 }
@@ -136,6 +139,30 @@ TEST(YaskawaHses, WritesAndReadsBackVariablesAndPositionVariables) {
   ASSERT_TRUE(back.ok()) << back.error().what();
   EXPECT_LT(distance_mm(*back, p), 1e-3);
   EXPECT_LT(Eigen::AngleAxisd(back->linear().transpose() * p.linear()).angle(), 1e-5);
+}
+
+TEST(YaskawaHses, PathCorrectionWritesTheShiftVariableAndTheArmFollowsIt) {
+  Controller c = start_controller();  // the emulator's shift variable: P010
+  auto link = link_to(c.emulator->endpoint());
+  ASSERT_TRUE(link->activate().ok());
+  ASSERT_TRUE(link->has_path_correction());
+  const Pose before = c.arm->measured_pose();
+  ASSERT_TRUE(link->set_path_offset({0.25, -1.5, 0.75}, 30ms).ok());
+  std::this_thread::sleep_for(20ms);  // the arm's 4 ms interpolation cycle
+  EXPECT_LT((c.arm->measured_pose().translation() - before.translation() -
+             Eigen::Vector3d(0.25, -1.5, 0.75))
+                .norm(),
+            1e-6);
+  // The shift is an ordinary P variable on the controller: a base-frame position.
+  auto shift = link->capability<Variables>()->read_position_variable(10);
+  ASSERT_TRUE(shift.ok()) << shift.error().what();
+  EXPECT_LT((shift->translation() - Eigen::Vector3d(0.25, -1.5, 0.75)).norm(), 1e-3);
+  const Status beyond = link->set_path_offset({12, 0, 0}, 0ms);
+  ASSERT_FALSE(beyond.ok());
+  EXPECT_NE(beyond.error().message.find("max_path_offset_mm"), std::string::npos);
+  // Without a shift variable the link offers no path correction.
+  auto plain = link_to(c.emulator->endpoint(), 50, 2, -1);
+  EXPECT_FALSE(plain->has_path_correction());
 }
 
 TEST(YaskawaHses, SelectsAndStartsAJobAndNamesTheControllersRefusal) {

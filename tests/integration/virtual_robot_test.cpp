@@ -23,6 +23,8 @@ ParamSet robot_params() {
   p.set("repeatability_mm", 0.02);
   p.set("repeatability_deg", 0.002);
   p.set("seed", std::int64_t{1});
+  p.set("max_path_offset_mm", 10.0);
+  p.set("interpolation_cycle_ms", 4.0);
   return p;
 }
 
@@ -104,6 +106,29 @@ TEST(SimulatedRobotInAWorld, SameSeedSamePoses) {
   };
   EXPECT_EQ(run(3), run(3));
   EXPECT_NE(run(3), run(4));
+}
+
+TEST(SimulatedRobotInAWorld, PathCorrectionShiftsTheTrueFlangeAndRefusesBeyondItsLimit) {
+  VirtualRobot v(NoiseModel::none());
+  ASSERT_TRUE(v.robot->has_path_correction());
+  const Timestamp t0 = v.world->clock().now();
+  const Pose before = *v.world->true_flange_at(t0);
+  ASSERT_TRUE(v.robot->set_path_offset({0.5, -1.25, 2}, 40ms));
+  v.world->clock().sleep_for(10ms);  // more than the 4 ms interpolation cycle
+  const Pose after = *v.world->true_flange_at(v.world->clock().now());
+  EXPECT_TRUE(
+      (after.translation() - before.translation()).isApprox(Eigen::Vector3d(0.5, -1.25, 2)));
+  const PathOffsetState state = v.robot->capability<PathCorrection>()->path_offset();
+  EXPECT_EQ(state.commands, 1u);
+  EXPECT_EQ(state.data_age, 40ms);
+  const Status beyond = v.robot->set_path_offset({0, 10.5, 0}, 0ms);
+  ASSERT_FALSE(beyond);
+  EXPECT_NE(beyond.error().message.find("max_path_offset_mm"), std::string::npos);
+  ASSERT_TRUE(v.robot->clear_path_offset());
+  v.world->clock().sleep_for(10ms);
+  EXPECT_TRUE(v.world->true_flange_at(v.world->clock().now())
+                  ->translation()
+                  .isApprox(before.translation()));
 }
 
 }  // namespace

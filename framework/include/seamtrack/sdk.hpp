@@ -5,6 +5,7 @@
 #include "seamtrack/calibration.hpp"
 #include "seamtrack/capabilities/jobs.hpp"
 #include "seamtrack/capabilities/motion.hpp"
+#include "seamtrack/capabilities/path_correction.hpp"
 #include "seamtrack/capabilities/pose_stream.hpp"
 #include "seamtrack/capabilities/sensor_health.hpp"
 #include "seamtrack/capabilities/sensor_model.hpp"

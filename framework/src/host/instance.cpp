@@ -145,38 +145,54 @@ Result<TimedPose> RobotLinkInstance::read_pose() {
   return guarded("read_pose", [&] { return link().read_pose(); });
 }
 
-Result<Motion*> RobotLinkInstance::motion(std::string_view call) const {
-  // Motion is only possible when the link is active.
+template <class Capability>
+Result<Capability*> RobotLinkInstance::active_capability(std::string_view call,
+                                                         std::string_view what) const {
+  // Motion and path correction are only possible when the link is active.
   if (Status s = require(call, {State::active}); !s) return s.error();
-  auto* m = static_cast<Motion*>(query(Motion::capability_id));
-  if (m == nullptr)
+  auto* c = static_cast<Capability*>(query(Capability::capability_id));
+  if (c == nullptr)
     return make_error(ErrorCode::not_found,
-                      fmt::format("robot link `{}` (plugin `{}`) has no motion capability ({}); "
+                      fmt::format("robot link `{}` (plugin `{}`) has no {} capability ({}); "
                                   "use a plugin that offers it",
-                                  id(), plugin().name, Motion::capability_id),
+                                  id(), plugin().name, what, Capability::capability_id),
                       id());
-  return m;
+  return c;
 }
 
 Status RobotLinkInstance::move_linear(const Pose& target, double speed_mm_s) {
   const Lock held = lock();
-  auto m = motion("move_linear");
+  auto m = active_capability<Motion>("move_linear", "motion");
   if (!m) return m.error();
   return guarded("move_linear", [&] { return (*m)->move_linear(target, speed_mm_s); });
 }
 
 Result<bool> RobotLinkInstance::is_moving() {
   const Lock held = lock();
-  auto m = motion("is_moving");
+  auto m = active_capability<Motion>("is_moving", "motion");
   if (!m) return m.error();
   return guarded("is_moving", [&] { return (*m)->is_moving(); });
 }
 
 Status RobotLinkInstance::stop() {
   const Lock held = lock();
-  auto m = motion("stop");
+  auto m = active_capability<Motion>("stop", "motion");
   if (!m) return m.error();
   return guarded("stop", [&] { return (*m)->stop(); });
+}
+
+Status RobotLinkInstance::set_path_offset(const Eigen::Vector3d& offset_mm, Duration data_age) {
+  const Lock held = lock();
+  auto c = active_capability<PathCorrection>("set_path_offset", "path-correction");
+  if (!c) return c.error();
+  return guarded("set_path_offset", [&] { return (*c)->set_path_offset(offset_mm, data_age); });
+}
+
+Status RobotLinkInstance::clear_path_offset() {
+  const Lock held = lock();
+  auto c = active_capability<PathCorrection>("clear_path_offset", "path-correction");
+  if (!c) return c.error();
+  return guarded("clear_path_offset", [&] { return (*c)->clear_path_offset(); });
 }
 
 // --- sensor, detector, optimiser

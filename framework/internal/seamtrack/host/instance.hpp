@@ -14,6 +14,7 @@
 #include <string_view>
 
 #include "seamtrack/capabilities/motion.hpp"
+#include "seamtrack/capabilities/path_correction.hpp"
 #include "seamtrack/component.hpp"
 #include "seamtrack/detector.hpp"
 #include "seamtrack/host/plugin_library.hpp"
@@ -105,10 +106,16 @@ class RobotLinkInstance : public Instance {
   Status move_linear(const Pose& target, double speed_mm_s);
   Result<bool> is_moving();
   Status stop();
+  // Path-correction capability; active state.
+  [[nodiscard]] bool has_path_correction() const { return capability<PathCorrection>() != nullptr; }
+  Status set_path_offset(const Eigen::Vector3d& offset_mm, Duration data_age);
+  Status clear_path_offset();
 
  private:
   RobotLink& link() const { return static_cast<RobotLink&>(component()); }
-  Result<Motion*> motion(std::string_view call) const;
+  // The capability for `call` in the active state, or an error naming what is missing.
+  template <class Capability>
+  Result<Capability*> active_capability(std::string_view call, std::string_view what) const;
 };
 
 class SensorInstance : public Instance {

@@ -1,0 +1,38 @@
+// Capability of a robot link: real-time path correction, for a seam tracker. The host sets an
+// absolute offset of the flange from the programmed path (base frame); the controller adds it to
+// the running move at its next interpolation cycle and keeps it until it is changed or cleared.
+// Absolute, not incremental: a lost or repeated command cannot accumulate (KUKA RSI's "absolute"
+// mode, ABB's optical-tracking offsets).
+#pragma once
+
+#include <cstdint>
+#include <string_view>
+
+#include <Eigen/Core>
+
+#include "seamtrack/error.hpp"
+#include "seamtrack/time.hpp"
+
+namespace seamtrack {
+
+struct PathOffsetState {
+  Eigen::Vector3d offset_mm = Eigen::Vector3d::Zero();  // what the controller applies now
+  Duration data_age{0};  // the age the host gave with it: trigger of its profile to the command
+  std::uint64_t commands = 0;  // offsets accepted since the link was activated
+};
+
+class PathCorrection {
+ public:
+  static constexpr std::string_view capability_id = "seamtrack.path-correction.v1";
+  virtual ~PathCorrection() = default;
+
+  // Moves the path by `offset_mm` (base frame) from the programmed one. `data_age` is how old the
+  // measurement behind it is, for the controller's log and latency compensation. A link refuses
+  // (invalid_argument) an offset beyond its own limit instead of clamping it: the tracker limits.
+  virtual Status set_path_offset(const Eigen::Vector3d& offset_mm, Duration data_age) = 0;
+  // Back to the programmed path.
+  virtual Status clear_path_offset() = 0;
+  [[nodiscard]] virtual PathOffsetState path_offset() const = 0;
+};
+
+}  // namespace seamtrack
