@@ -11,6 +11,8 @@ add_executable(seamtrack
   command_plugins.cpp
   command_scan.cpp
   command_validate.cpp
+  command_track.cpp
+  seam_job.cpp
   lap_validation.cpp
   scan_job.cpp
   cell_session.cpp

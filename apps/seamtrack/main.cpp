@@ -58,6 +58,7 @@ tree, then the install directory.)");
   const Command history = add_history_command(app, global);
   const Command calibrate = add_calibrate_command(app, global);
   const Command validate = add_validate_command(app, global);
+  const Command track = add_track_command(app, global);
 
   try {
     app.parse(argc, argv);
@@ -81,7 +82,8 @@ tree, then the install directory.)");
     for (const auto& [name, command] :
          {std::pair{"plugins", plugins}, std::pair{"check", check}, std::pair{"demo", demo},
           std::pair{"scan", scan}, std::pair{"bench", bench}, std::pair{"history", history},
-          std::pair{"calibrate", calibrate}, std::pair{"validate", validate}})
+          std::pair{"calibrate", calibrate}, std::pair{"validate", validate},
+          std::pair{"track", track}})
       if (app.got_subcommand(name)) return command();
   } catch (const std::exception& e) {
     // Our own bug: say so rather than abort, and leave the exit code meaningful.

@@ -1,8 +1,10 @@
 // lap-seam: the detector plugin of the lap joint (lap_seam_detector.hpp). One "lap-edge" feature
 // per profile where the upper sheet's edge is found: its point in the base frame (when the scan
 // has poses and parameters; else in the sensor frame), its confidence, and the measures y_mm and
-// z_mm (sensor frame), step_height_mm, gap_mm, inclination_deg, from_face, candidates.
+// z_mm (sensor frame), normal_x/_y/_z (the upper sheet's normal towards the head, in the point's
+// frame), step_height_mm, gap_mm, inclination_deg, from_face, candidates.
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "lap_seam_detector.hpp"
@@ -102,7 +104,17 @@ class LapSeamDetector final : public Detector {
       f.point = base_frame ? model::base_point(scan.parameters->data(), scan.poses[k].pose, sensor)
                            : sensor;
       f.confidence = e.confidence;
+      // The upper sheet's normal in the laser plane, towards the head (−Z_S), in the point's
+      // frame: path teaching makes it square to the seam.
+      const double incline = e.inclination_deg * std::numbers::pi / 180;
+      Eigen::Vector3d normal(0, -std::sin(incline), std::cos(incline));
+      if (normal.z() > 0) normal = -normal;
+      if (base_frame)
+        normal = (scan.poses[k].pose * model::hand_eye_pose(*scan.parameters)).linear() * normal;
       f.measures = {{"y_mm", e.edge.x()},
+                    {"normal_x", normal.x()},
+                    {"normal_y", normal.y()},
+                    {"normal_z", normal.z()},
                     {"z_mm", e.edge.y()},
                     {"step_height_mm", e.step_height_mm},
                     {"gap_mm", e.gap_mm},

@@ -304,4 +304,72 @@ TEST(Cli, ValidateLapSeamRefusesASceneWithoutALapJoint) {
   EXPECT_TRUE(has(r.err, "needs a lap-joint scene")) << r.err;
 }
 
+// A job file next to the temporary folder, for the cell of examples/cells/track-lap-seam.yaml.
+fs::path write_track_job(const fs::path& dir, const std::string& seam_to,
+                         const std::string& extra) {
+  fs::create_directories(dir);
+  const fs::path job = dir / "job.yaml";
+  std::ofstream(job) << "job: test\ncell: '"
+                     << (kSourceDir / "examples/cells/track-lap-seam.yaml").string()
+                     << "'\ncalibration: truth\nseam: {from: [610, 0, 2], to: " << seam_to
+                     << ", normal: [0, 0, 1]}\n"
+                     << extra;
+  return job;
+}
+
+TEST(Cli, TrackTeachesThePathAndTracksTheDisplacedSeamWithTheFocusOnTheEdge) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("seamtrack-track-" + std::to_string(::getpid()));
+  const fs::path job = write_track_job(dir, "[730, 0, 2]", "speed_mm_s: 30\n");
+  const CliRun r =
+      seamtrack("track '" + job.string() + "' --out '" + (dir / "out").string() + "' --json -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["taught"]["points"].get<int>(), 110) << r.out;
+  EXPECT_EQ(j["taught"]["weak_points"].get<int>(), 0);
+  // The edge is 1.5 mm to the side, 0.8 mm higher and turns away: the corrections follow it, and
+  // the focus stays on the true edge within the laser-welding target.
+  const auto& tracking = j["tracking"];
+  EXPECT_FALSE(tracking["stopped"].get<bool>());
+  EXPECT_GT(tracking["max_correction_mm"].get<double>(), 2.0);
+  EXPECT_LT(tracking["max_correction_mm"].get<double>(), 5.0);
+  EXPECT_GT(tracking["data_age_ms"]["median"].get<double>(), 900);  // 30 mm at 30 mm/s: 1 s
+  EXPECT_LT(tracking["data_age_ms"]["median"].get<double>(), 1100);
+  const auto& tracked = j["tracked_pass"]["positioning_error_mm"];
+  EXPECT_LT(std::abs(tracked["lateral"]["mean"].get<double>()), 0.03);
+  EXPECT_LT(tracked["lateral"]["rms"].get<double>(), 0.06);
+  EXPECT_LT(tracked["vertical"]["rms"].get<double>(), 0.06);
+  const auto& taught = j["taught_pass"]["positioning_error_mm"];
+  EXPECT_LT(taught["lateral"]["rms"].get<double>(), 0.1);
+  for (const char* file : {"taught-path.json", "taught-path.csv", "tracking.csv", "tracking.png"})
+    EXPECT_TRUE(fs::exists(dir / "out" / file)) << file;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, TrackStopsTheRobotWhenTheSeamEndsBeforeTheDrawnOne) {
+  // The drawn seam runs 60 mm past the sheets' end (x = 900 in the base frame).
+  const fs::path dir = fs::temp_directory_path() / ("seamtrack-lost-" + std::to_string(::getpid()));
+  const fs::path job =
+      write_track_job(dir, "[960, 0, 2]", "speed_mm_s: 40\ntracker: {grace_mm: 4}\n");
+  const CliRun r =
+      seamtrack("track '" + job.string() + "' --out '" + (dir / "out").string() + "' --json -");
+  EXPECT_EQ(r.code, 1) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["tracking"]["stopped"].get<bool>()) << r.out;
+  const std::string message = j["tracking"]["message"].get<std::string>();
+  EXPECT_TRUE(has(message, "stopped: no seam at s = ")) << message;
+  EXPECT_TRUE(has(message, "of 4 mm")) << message;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, TrackRefusesAJobWithAnUnknownKey) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("seamtrack-badjob-" + std::to_string(::getpid()));
+  const fs::path job = write_track_job(dir, "[730, 0, 2]", "trackr: {limit_mm: 5}\n");
+  const CliRun r = seamtrack("track '" + job.string() + "'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(has(r.err, "trackr: unknown key")) << r.err;
+  fs::remove_all(dir);
+}
+
 }  // namespace

@@ -24,3 +24,22 @@ Status write_pose_accuracy_png(const std::filesystem::path& file,
                                double target_z_mm, FigureSize size = {800, 640});
 
 }  // namespace seamtrack::report
+
+namespace seamtrack::report {
+
+// Curves against one x axis, in panels stacked top to bottom: each panel its own y axis, its
+// curves in the axis colours (the first in red, then green, blue), and ±target dashed when given.
+struct Curve {
+  std::string name;
+  std::vector<double> x, y;  // same length; non-finite points are gaps
+};
+struct Panel {
+  std::string y_label;
+  std::vector<Curve> curves;
+  double target = 0;  // > 0: ±target dashed
+};
+Status write_curves_png(const std::filesystem::path& file, const std::string& title,
+                        const std::string& x_label, const std::vector<Panel>& panels,
+                        FigureSize size = {900, 640});
+
+}  // namespace seamtrack::report
