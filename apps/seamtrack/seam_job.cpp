@@ -1,5 +1,6 @@
 #include "seam_job.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <set>
@@ -141,7 +142,7 @@ Result<SeamJob> read_seam_job(const fs::path& file) {
   r.only(root, "",
          {"job", "cell", "calibration", "seam", "speed_mm_s", "scan_speed_mm_s", "focus_offset_mm",
           "work_angle_deg", "travel_angle_deg", "run_in_mm", "teach", "tracker", "export",
-          "detector"});
+          "detector", "tool"});
   const fs::path dir = file.parent_path();
   job.name = root["job"] ? root["job"].as<std::string>() : file.stem().string();
   if (!root["cell"])
@@ -163,6 +164,18 @@ Result<SeamJob> read_seam_job(const fs::path& file) {
   r.number(root, "speed_mm_s", job.speed_mm_s, 0.1, 500);
   r.number(root, "scan_speed_mm_s", job.scan_speed_mm_s, 0.1, 500);
   r.vector(root, "focus_offset_mm", job.focus_offset_mm, false);
+  if (root["tool"]) {
+    try {
+      const auto v = root["tool"].as<std::vector<double>>();
+      if (v.size() != 6 ||
+          !std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); }))
+        r.fail("tool", "must be six finite numbers [X, Y, Z, Rx, Ry, Rz] (mm, deg)");
+      else
+        job.tool = std::array<double, 6>{v[0], v[1], v[2], v[3], v[4], v[5]};
+    } catch (const YAML::Exception&) {
+      r.fail("tool", "must be six numbers [X, Y, Z, Rx, Ry, Rz] (mm, deg)");
+    }
+  }
   r.number(root, "work_angle_deg", job.work_angle_deg, -60, 60);
   r.number(root, "travel_angle_deg", job.travel_angle_deg, -45, 45);
   r.number(root, "run_in_mm", job.run_in_mm, 0, 500);
@@ -224,15 +237,25 @@ Result<json> run_seam_job(CellSession& session, const SeamJob& job, const fs::pa
   if (ec) return make_error(ErrorCode::io, "cannot create the folder: " + ec.message(), out_dir);
   Clock& clock = *session.clock;
   const Pose hand_eye = model::hand_eye_pose(p);
-  const Pose tool = hand_eye * Eigen::Translation3d(job.focus_offset_mm);  // the focus (TCP)
+  // The focus (TCP): the welding tool's own TCP when the job gives one (the robot then puts it
+  // where it is on the virtual cell too); else the focus offset from the calibrated range centre,
+  // which really sits at the true sensor's range centre plus the offset.
+  const auto tcp = [&](const Pose& eye) {
+    return job.tool ? pose_from_yaskawa({(*job.tool)[0], (*job.tool)[1], (*job.tool)[2],
+                                         (*job.tool)[3], (*job.tool)[4], (*job.tool)[5]})
+                    : Pose(eye * Eigen::Translation3d(job.focus_offset_mm));
+  };
+  const Pose tool = tcp(hand_eye);
   const std::optional<tracking::SeamPath> truth = true_edge(session);
-  const Pose true_tool = session.world ? model::hand_eye_pose(session.world->true_sensor()) *
-                                             Eigen::Translation3d(job.focus_offset_mm)
-                                       : tool;
+  const Pose true_tool =
+      session.world ? tcp(model::hand_eye_pose(session.world->true_sensor())) : tool;
   auto drawn = tracking::SeamPath::straight(job.seam_from, job.seam_to, job.seam_normal);
   if (!drawn) return drawn.error().with_source(job.file.string());
   const double length = drawn->length_mm();
-  json result{{"job", job.name}, {"calibration", job.calibration}, {"length_mm", length}};
+  json result{{"job", job.name},
+              {"calibration", job.calibration},
+              {"length_mm", length},
+              {"focus", job.tool ? "the job's tool (TCP)" : "focus offset from the range centre"}};
 
   // 1. Pre-scan along the drawn seam and teach.
   out.say("track {}: pre-scan of {:.0f} mm at {} mm/s", job.name, length, job.scan_speed_mm_s);
@@ -354,7 +377,7 @@ Result<json> run_seam_job(CellSession& session, const SeamJob& job, const fs::pa
     tracking_report = "not run: the robot link has no path-correction capability";
     out.say("  tracked pass {}", tracking_report.get<std::string>());
   } else {
-    const double look_ahead = -job.focus_offset_mm.x();
+    const double look_ahead = -(hand_eye.inverse() * tool).translation().x();
     out.say("  tracked pass: the drawn seam at {} mm/s, laser {:.0f} mm ahead of the focus",
             job.speed_mm_s, look_ahead);
     tracking::Tracker tracker(*drawn, job.tracker);

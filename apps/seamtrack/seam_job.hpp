@@ -34,6 +34,9 @@ struct SeamJob {
   double speed_mm_s = 20;
   double scan_speed_mm_s = 30;
   Eigen::Vector3d focus_offset_mm{-30, 0, 0};  // sensor frame, from the range centre
+  // The welding tool's TCP in the flange frame (X, Y, Z mm, Rx, Ry, Rz deg, as in the
+  // controller's tool file): when given, the focus is this TCP instead of the focus offset.
+  std::optional<std::array<double, 6>> tool;
   double work_angle_deg = 0, travel_angle_deg = 0;
   double run_in_mm = 10;  // the weld pass starts this far before the seam, arc off
   tracking::TeachOptions teach;

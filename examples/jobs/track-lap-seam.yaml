@@ -14,8 +14,11 @@ seam:                         # as drawn, in the robot base frame (mm): the uppe
 
 speed_mm_s: 20                # welding speed
 scan_speed_mm_s: 30           # pre-scan speed
-focus_offset_mm: [-30, 0, 0]  # the welding laser's focus from the profilometer's range centre
-                              # (sensor frame): 30 mm behind the laser line = the look-ahead
+tool: [-30, 0, 210, 0, 0, 0]  # the welding laser's focus as a TCP in the flange frame (X Y Z mm,
+                              # Rx Ry Rz deg, from the controller's tool calibration): 30 mm
+                              # behind the laser line of the head (sensor frame 210 mm along Z)
+# focus_offset_mm: [-30, 0, 0]  # instead: the focus from the profilometer's calibrated range
+                              # centre (sensor frame); see docs/tracking.md for why a TCP is better
 work_angle_deg: 0             # the beam square to the sheets
 travel_angle_deg: 0
 run_in_mm: 40                 # the weld pass starts this far before the seam (look-ahead + 10)
