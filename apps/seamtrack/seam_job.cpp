@@ -231,6 +231,10 @@ Result<json> run_seam_job(CellSession& session, const SeamJob& job, const fs::pa
     return make_error(ErrorCode::invalid_argument, "the robot link cannot move", robot.id());
   auto parameters = choose_calibration(job.calibration, session);
   if (!parameters) return parameters.error();
+  if (job.calibration == "nominal")
+    out.say("note: measuring with the sensor's datasheet (calibration: nominal); the hand-eye "
+            "alone can be 2 mm off. Calibrate first (seamtrack calibrate) and pass "
+            "--calibration FILE");
   const model::Parameters& p = *parameters;
   std::error_code ec;
   fs::create_directories(out_dir, ec);

@@ -5,7 +5,9 @@
 # 3. weld the drawn seam again with real-time tracking from the look-ahead profiles.
 job: track-lap-seam
 cell: ../cells/track-lap-seam.yaml
-calibration: nominal          # FILE from `seamtrack calibrate`, nominal (datasheet) or truth
+calibration: nominal          # FILE from `seamtrack calibrate`, nominal (datasheet) or truth:
+#   seamtrack calibrate examples/cells/calibrate-small-plate.yaml --out cal   (the same head)
+#   seamtrack track examples/jobs/track-lap-seam.yaml --calibration cal/calibration.json
 
 seam:                         # as drawn, in the robot base frame (mm): the upper sheet's top edge
   from: [610, 0, 2]
