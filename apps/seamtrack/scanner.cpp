@@ -5,8 +5,14 @@
 namespace seamtrack::cli {
 namespace {
 
-// Waits on the cell's clock until the robot stands still; a move that never ends is an error.
-Status wait_until_still(host::RobotLinkInstance& robot, Clock& clock, Duration limit) {
+Duration seconds(double s) {
+  return Duration(static_cast<std::int64_t>(s * 1e9));
+}
+
+}  // namespace
+
+Status wait_until_still(host::RobotLinkInstance& robot, Clock& clock, Duration limit,
+                        const std::function<void()>& each_tick) {
   const Timestamp deadline = clock.now() + limit;
   for (;;) {
     auto moving = robot.is_moving();
@@ -14,18 +20,12 @@ Status wait_until_still(host::RobotLinkInstance& robot, Clock& clock, Duration l
     if (!*moving) return {};
     if (clock.now() > deadline) {
       (void)robot.stop();
-      return make_error(ErrorCode::timeout, "the robot did not reach the pass start in time",
-                        robot.id());
+      return make_error(ErrorCode::timeout, "the robot did not arrive in time", robot.id());
     }
     clock.sleep_for(std::chrono::milliseconds(5));
+    if (each_tick) each_tick();
   }
 }
-
-Duration seconds(double s) {
-  return Duration(static_cast<std::int64_t>(s * 1e9));
-}
-
-}  // namespace
 
 PlannedPass plan_pass(const Pose& sensor_from, const Pose& sensor_to, const Pose& hand_eye,
                       double speed_mm_s, double run_up_mm) {

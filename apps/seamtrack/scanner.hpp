@@ -3,6 +3,7 @@
 // PoseBuffer). Shared by `scan` and, later, `calibrate` and `validate`.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "cell_session.hpp"
@@ -10,6 +11,11 @@
 #include "seamtrack/profile.hpp"
 
 namespace seamtrack::cli {
+
+// Waits on the cell's clock (5 ms steps, calling `each_tick` after each) until the robot stands
+// still; a move that does not end within `limit` is stopped and is a timeout.
+Status wait_until_still(host::RobotLinkInstance& robot, Clock& clock, Duration limit,
+                        const std::function<void()>& each_tick = {});
 
 struct PlannedPass {
   Pose flange_from, flange_to;  // base frame

@@ -97,20 +97,8 @@ std::optional<tracking::SeamPath> true_edge(const CellSession& session) {
   return *path;
 }
 
-Status wait_until_still(host::RobotLinkInstance& robot, Clock& clock, double limit_s,
-                        const std::function<void()>& each_tick = {}) {
-  const Timestamp deadline = clock.now() + Duration(std::llround(limit_s * 1e9));
-  for (;;) {
-    auto moving = robot.is_moving();
-    if (!moving) return moving.error();
-    if (!*moving) return {};
-    if (clock.now() > deadline) {
-      (void)robot.stop();
-      return make_error(ErrorCode::timeout, "the robot did not arrive in time", robot.id());
-    }
-    clock.sleep_for(std::chrono::milliseconds(10));
-    if (each_tick) each_tick();
-  }
+Duration seconds(double s) {
+  return Duration(std::llround(s * 1e9));
 }
 
 host::DetectorInstance* find_lap_detector(host::Cell& cell, const std::string& id) {
@@ -232,9 +220,10 @@ Result<json> run_seam_job(CellSession& session, const SeamJob& job, const fs::pa
   auto parameters = choose_calibration(job.calibration, session);
   if (!parameters) return parameters.error();
   if (job.calibration == "nominal")
-    out.say("note: measuring with the sensor's datasheet (calibration: nominal); the hand-eye "
-            "alone can be 2 mm off. Calibrate first (seamtrack calibrate) and pass "
-            "--calibration FILE");
+    out.say(
+        "note: measuring with the sensor's datasheet (calibration: nominal); the hand-eye "
+        "alone can be 2 mm off. Calibrate first (seamtrack calibrate) and pass "
+        "--calibration FILE");
   const model::Parameters& p = *parameters;
   std::error_code ec;
   fs::create_directories(out_dir, ec);
@@ -357,13 +346,13 @@ Result<json> run_seam_job(CellSession& session, const SeamJob& job, const fs::pa
       return tracking::torch_pose(path, s, job.work_angle_deg, job.travel_angle_deg);
     };
     if (Status s = robot.move_linear(flange_for(torch(0), tool), 100); !s) return s.error();
-    if (Status s = wait_until_still(robot, clock, 30); !s) return s.error();
+    if (Status s = wait_until_still(robot, clock, seconds(30)); !s) return s.error();
     const double stride = 5;
     for (double s = stride; s <= path.length_mm() + stride - 1e-9; s += stride) {
       const double to = std::min(s, path.length_mm());
       if (Status st = robot.move_linear(flange_for(torch(to), tool), job.speed_mm_s); !st)
         return st.error();
-      if (Status st = wait_until_still(robot, clock, 2 * stride / job.speed_mm_s + 5,
+      if (Status st = wait_until_still(robot, clock, seconds(2 * stride / job.speed_mm_s + 5),
                                        [&] { measure(taught_errors, truth_from, truth_to); });
           !st)
         return st.error();
@@ -394,7 +383,7 @@ Result<json> run_seam_job(CellSession& session, const SeamJob& job, const fs::pa
     if (Status s = robot.clear_path_offset(); !s) return s.error();
     if (Status s = robot.move_linear(flange_for(torch(-job.run_in_mm), tool), 100); !s)
       return s.error();
-    if (Status s = wait_until_still(robot, clock, 30); !s) return s.error();
+    if (Status s = wait_until_still(robot, clock, seconds(30)); !s) return s.error();
     PoseBufferOptions buffer_options;
     buffer_options.capacity = 1 << 16;
     buffer_options.max_gap = std::chrono::milliseconds(100);

@@ -106,34 +106,23 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
 }
 
-Result<std::unique_ptr<host::RobotLinkInstance>> simulated_robot(host::PluginRegistry& registry) {
-  auto library = registry.find("simulated-robot");
+// The plugin `name` from the registry, configured with `params` (YAML) over its defaults and
+// activated.
+template <class Instance>
+Result<std::unique_ptr<Instance>> start_plugin(host::PluginRegistry& registry, const char* name,
+                                               const char* id, const char* params) {
+  auto library = registry.find(name);
   if (!library) return library.error();
   std::vector<host::Diagnostic> diagnostics;
-  const ParamSet params = host::validate_params(YAML::Load("{repeatability_mm: 0}"),
-                                                (*library)->info(), "params", {}, diagnostics);
+  const ParamSet p =
+      host::validate_params(YAML::Load(params), (*library)->info(), "params", {}, diagnostics);
   if (!diagnostics.empty())
     return make_error(ErrorCode::invalid_argument, diagnostics.front().message);
-  auto robot = host::instantiate<host::RobotLinkInstance>(*library, "r1");
-  if (!robot) return robot.error();
-  if (Status s = (*robot)->configure(params); !s) return s.error();
-  if (Status s = (*robot)->activate(); !s) return s.error();
-  return robot;
-}
-
-Result<std::unique_ptr<host::DetectorInstance>> lap_detector(host::PluginRegistry& registry) {
-  auto library = registry.find("lap-seam");
-  if (!library) return library.error();
-  std::vector<host::Diagnostic> diagnostics;
-  const ParamSet params =
-      host::validate_params(YAML::Load("{}"), (*library)->info(), "params", {}, diagnostics);
-  if (!diagnostics.empty())
-    return make_error(ErrorCode::invalid_argument, diagnostics.front().message);
-  auto detector = host::instantiate<host::DetectorInstance>(*library, "edge");
-  if (!detector) return detector.error();
-  if (Status s = (*detector)->configure(params); !s) return s.error();
-  if (Status s = (*detector)->activate(); !s) return s.error();
-  return detector;
+  auto instance = host::instantiate<Instance>(*library, id);
+  if (!instance) return instance.error();
+  if (Status s = (*instance)->configure(p); !s) return s.error();
+  if (Status s = (*instance)->activate(); !s) return s.error();
+  return instance;
 }
 
 struct RunResult {
@@ -252,9 +241,10 @@ Result<json> bench_tracking(const TrackingBenchOptions& o, const Output& out) {
                       "bench tracking needs --rate > 0, --profiles >= 100 and --points >= 64");
   host::PluginRegistry registry;
   registry.scan(host::standard_search_dirs({}, "none"));
-  auto detector = lap_detector(registry);
+  auto detector = start_plugin<host::DetectorInstance>(registry, "lap-seam", "edge", "{}");
   if (!detector) return detector.error();
-  auto robot = simulated_robot(registry);
+  auto robot = start_plugin<host::RobotLinkInstance>(registry, "simulated-robot", "r1",
+                                                     "{repeatability_mm: 0}");
   if (!robot) return robot.error();
   const std::vector<Profile> profiles = lap_profiles(500, o.points, 1);
 
