@@ -133,14 +133,8 @@ class SimulatedRobot final : public RobotLink,
     return {};
   }
   Status set_path_offset(const Eigen::Vector3d& offset_mm, Duration data_age) override {
-    if (!offset_mm.allFinite())
-      return make_error(ErrorCode::invalid_argument, "the path offset is not finite");
-    if (offset_mm.cwiseAbs().maxCoeff() > max_path_offset_mm_)
-      return make_error(
-          ErrorCode::invalid_argument,
-          fmt::format("path offset [{:.3f}, {:.3f}, {:.3f}] mm is beyond the "
-                      "controller's ±{} mm (max_path_offset_mm)",
-                      offset_mm.x(), offset_mm.y(), offset_mm.z(), max_path_offset_mm_));
+    if (Status s = check_path_offset(offset_mm, max_path_offset_mm_, "max_path_offset_mm"); !s)
+      return s;
     std::lock_guard lock(mutex_);
     arm_->set_path_offset(offset_mm, clock_->now());
     offset_.offset_mm = offset_mm;

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <string_view>
 
+#include <fmt/format.h>
 #include <Eigen/Core>
 
 #include "seamtrack/error.hpp"
@@ -34,5 +35,19 @@ class PathCorrection {
   virtual Status clear_path_offset() = 0;
   [[nodiscard]] virtual PathOffsetState path_offset() const = 0;
 };
+
+// For implementations of set_path_offset: ok, or invalid_argument for an offset that is not
+// finite or is beyond ±limit_mm on an axis (the message names the link's parameter).
+inline Status check_path_offset(const Eigen::Vector3d& offset_mm, double limit_mm,
+                                std::string_view limit_parameter) {
+  if (!offset_mm.allFinite())
+    return make_error(ErrorCode::invalid_argument, "the path offset is not finite");
+  if (offset_mm.cwiseAbs().maxCoeff() > limit_mm)
+    return make_error(
+        ErrorCode::invalid_argument,
+        fmt::format("path offset [{:.3f}, {:.3f}, {:.3f}] mm is beyond ±{} mm ({})", offset_mm.x(),
+                    offset_mm.y(), offset_mm.z(), limit_mm, limit_parameter));
+  return {};
+}
 
 }  // namespace seamtrack
