@@ -402,6 +402,16 @@ Result<json> run_seam_job(CellSession& session, const SeamJob& job, const fs::pa
     }
     if (Status s = robot.move_linear(flange_for(torch(length), tool), job.speed_mm_s); !s)
       return s.error();
+    // Any error from here on leaves the robot standing on its programmed path.
+    struct StopOnError {
+      host::RobotLinkInstance& robot;
+      bool armed = true;
+      ~StopOnError() {
+        if (!armed) return;
+        (void)robot.stop();
+        (void)robot.clear_path_offset();
+      }
+    } guard{robot};
     Eigen::Vector3d applied = Eigen::Vector3d::Zero();
     Scan one;
     one.parameters = p;
@@ -460,6 +470,7 @@ Result<json> run_seam_job(CellSession& session, const SeamJob& job, const fs::pa
         return make_error(ErrorCode::timeout, "the weld pass did not end in time", robot.id());
       }
     }
+    guard.armed = false;
     (void)robot.clear_path_offset();
     std::sort(ages_ms.begin(), ages_ms.end());
     const tracking::TrackerStats& st = tracker.stats();
