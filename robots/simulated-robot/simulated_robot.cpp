@@ -137,9 +137,7 @@ class SimulatedRobot final : public RobotLink,
       return s;
     std::lock_guard lock(mutex_);
     arm_->set_path_offset(offset_mm, clock_->now());
-    offset_.offset_mm = offset_mm;
-    offset_.data_age = data_age;
-    ++offset_.commands;
+    offset_.record(offset_mm, data_age);
     return {};
   }
   Status clear_path_offset() override {

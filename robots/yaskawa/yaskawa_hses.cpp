@@ -326,9 +326,7 @@ class YaskawaHses final : public RobotLink,
         !s)
       return s;
     const std::lock_guard held(stream_mutex_);
-    offset_.offset_mm = offset_mm;
-    offset_.data_age = data_age;
-    ++offset_.commands;
+    offset_.record(offset_mm, data_age);
     return {};
   }
   Status clear_path_offset() override {

@@ -20,6 +20,13 @@ struct PathOffsetState {
   Eigen::Vector3d offset_mm = Eigen::Vector3d::Zero();  // what the controller applies now
   Duration data_age{0};  // the age the host gave with it: trigger of its profile to the command
   std::uint64_t commands = 0;  // offsets accepted since the link was activated
+
+  // What an implementation does once the controller has accepted an offset.
+  void record(const Eigen::Vector3d& accepted_mm, Duration age) {
+    offset_mm = accepted_mm;
+    data_age = age;
+    ++commands;
+  }
 };
 
 class PathCorrection {
