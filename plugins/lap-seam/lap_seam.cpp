@@ -2,7 +2,7 @@
 // per profile where the upper sheet's edge is found: its point in the base frame (when the scan
 // has poses and parameters; else in the sensor frame), its confidence, and the measures y_mm and
 // z_mm (sensor frame), normal_x/_y/_z (the upper sheet's normal towards the head, in the point's
-// frame), step_height_mm, gap_mm, inclination_deg, from_face, candidates.
+// frame), step_height_mm, gap_mm, inclination_deg, from_face, candidates, edge_coverage.
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -78,14 +78,17 @@ class LapSeamDetector final : public Detector {
                           "the lap-seam detector needs 3D profiles or the scan's measurement-model "
                           "parameters");
       points_.clear();
+      intensity_.clear();
       for (std::size_t i = 0; i < profile.points.size(); ++i) {
         const Eigen::Vector3d s =
             profile.has_3d() ? profile.sensor_points[i]
                              : model::sensor_point(scan.parameters->data(), profile.points[i].u,
                                                    profile.points[i].v);
-        if (std::isfinite(s.y()) && std::isfinite(s.z())) points_.emplace_back(s.y(), s.z());
+        if (!std::isfinite(s.y()) || !std::isfinite(s.z())) continue;
+        points_.emplace_back(s.y(), s.z());
+        intensity_.push_back(profile.points[i].intensity);
       }
-      const lap_seam::Result r = lap_seam::detect_lap_edge(points_, options_);
+      const lap_seam::Result r = lap_seam::detect_lap_edge(points_, options_, intensity_);
       if (!r.edge) {
         last_reason = r.message;
         continue;
@@ -120,7 +123,8 @@ class LapSeamDetector final : public Detector {
                     {"gap_mm", e.gap_mm},
                     {"inclination_deg", e.inclination_deg},
                     {"from_face", e.from_face ? 1.0 : 0.0},
-                    {"candidates", static_cast<double>(e.candidates)}};
+                    {"candidates", static_cast<double>(e.candidates)},
+                    {"edge_coverage", e.edge_coverage}};
       detection.features.push_back(std::move(f));
     }
     detection.message = fmt::format(
@@ -135,6 +139,7 @@ class LapSeamDetector final : public Detector {
   lap_seam::Options options_;
   double min_confidence_ = 0;
   std::vector<pf::Point> points_;
+  std::vector<float> intensity_;
 };
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "lap_seam_detector.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -20,19 +21,39 @@ struct Candidate {
   double support = 0;       // the shorter surface's length: how well the step is seen
 };
 
+// The part of column `end` (a surface's last point on one side) that the surface covers: its
+// stripe's brightness against the median of the surface's own next 11 points inward. Not capped
+// at 1: speckle scatters a full column's brightness both ways, and the mean over profiles stays
+// unbiased only if both ways count.
+double covered_part(std::span<const float> intensity, const pf::Segment& s, std::size_t end) {
+  const std::size_t n = std::min<std::size_t>(s.count() - 1, 11);
+  if (n < 3) return 1.0;
+  const std::size_t from = end == s.last ? end - n : end + 1;
+  std::array<float, 11> inner{};
+  std::copy_n(intensity.begin() + long(from), n, inner.begin());
+  std::nth_element(inner.begin(), inner.begin() + long(n / 2), inner.begin() + long(n));
+  const double reference = inner[n / 2];
+  return reference > 0 ? std::clamp(intensity[end] / reference, 0.0, 1.5) : 1.0;
+}
+
 }  // namespace
 
-Result detect_lap_edge(std::span<const Point> raw, const Options& o) {
+Result detect_lap_edge(std::span<const Point> raw, const Options& o,
+                       std::span<const float> raw_intensity) {
   Result result;
   if (raw.size() < 2 * o.segments.min_points) {
     result.message = fmt::format("{} points: too few for two surfaces", raw.size());
     return result;
   }
   // Spatter out, then straight segments; the sheets' surfaces are the long ones.
+  const bool has_intensity = raw_intensity.size() == raw.size();
   std::vector<Point> points;
+  std::vector<float> intensity;
   points.reserve(raw.size());
-  for (std::size_t k : pf::remove_spikes(raw, o.segments.max_step_mm, o.max_spike_points))
+  for (std::size_t k : pf::remove_spikes(raw, o.segments.max_step_mm, o.max_spike_points)) {
     points.push_back(raw[k]);
+    if (has_intensity) intensity.push_back(raw_intensity[k]);
+  }
   const std::vector<pf::Segment> segments = pf::segment_lines(points, o.segments);
   std::vector<pf::Segment> surfaces;
   for (const pf::Segment& s : segments)
@@ -98,14 +119,33 @@ Result detect_lap_edge(std::span<const Point> raw, const Options& o) {
     }
   }
   if (!placed) {
-    // The next column would have shown the upper surface one column further on: the edge lies
-    // within that column, whatever the next point shows (the lower sheet, after a shadow or not).
-    // The column's width there is the upper surface's own point spacing at its end.
+    // Each point is a column, half a point spacing either side of it. The upper surface covers
+    // its last column from the inner side up to the edge, and the camera integrates over the
+    // column: the column's brightness against the surface's own just before it is the part
+    // covered. Where the lower sheet's last point is in the very next column, it lights that
+    // column only up to where the upper sheet's edge hides or shadows it, which is the edge but
+    // for the parallax between the two depths: the part of it left dark is the part of the edge's
+    // column on the upper sheet's side. Without intensities both columns count as full, which is
+    // the middle of where the edge can be.
     const std::size_t n = std::min<std::size_t>(upper.count(), 12);
     const std::size_t from = c.upper_first ? upper.last + 1 - n : upper.first;
     const double spacing = pf::median_spacing(std::span<const Point>(points).subspan(from, n));
     const Point toward = c.upper_first ? upper.line.direction : Point(-upper.line.direction);
-    e.edge = upper_end + 0.5 * spacing * toward;
+    double offset = 0.5;  // from the upper surface's last point, in point spacings
+    if (has_intensity) {
+      const std::size_t upper_last = c.upper_first ? upper.last : upper.first;
+      const std::size_t lower_first = c.upper_first ? lower.first : lower.last;
+      const double upper_part = covered_part(intensity, upper, upper_last);
+      offset = upper_part - 0.5;
+      const bool next_column =
+          (c.upper_first ? lower_first == upper_last + 1 : upper_last == lower_first + 1) &&
+          std::abs(points[lower_first].x() - points[upper_last].x()) < 1.5 * spacing;
+      double lower_part = 1.0;
+      if (next_column) lower_part = covered_part(intensity, lower, lower_first);
+      offset += 1.0 - lower_part;
+      e.edge_coverage = upper_part;
+    }
+    e.edge = upper_end + offset * spacing * toward;
   }
   e.step_height_mm = lower.line.distance(e.edge);
   e.gap_mm = std::max(0.0, e.step_height_mm - o.thickness_mm);

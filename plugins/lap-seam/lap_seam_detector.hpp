@@ -33,6 +33,8 @@ struct LapEdge {
   double confidence = 0;       // 0 .. 1
   bool upper_on_negative_y = true;  // which side of the edge the upper sheet lies on
   bool from_face = false;           // the edge is where the upper surface meets the edge's own face
+  double edge_coverage = -1;        // the part of the last column the upper sheet covers, from its
+                                    // brightness (-1: not measured)
   std::size_t candidates = 0;  // steps that could be the edge; another seen about as well lowers
                                // the confidence
 };
@@ -42,6 +44,10 @@ struct Result {
   std::string message;  // why there is none, or what lowered the confidence
 };
 
-Result detect_lap_edge(std::span<const Point> points, const Options& options);
+// `intensity`, when given, is each point's stripe peak (ProfilePoint::intensity), in the points'
+// order: the upper sheet's last column, lit in proportion to the part of it the sheet covers,
+// then places the edge within that column.
+Result detect_lap_edge(std::span<const Point> points, const Options& options,
+                       std::span<const float> intensity = {});
 
 }  // namespace seamtrack::lap_seam

@@ -74,12 +74,16 @@ class RenderedLapJoint {
     const std::vector<ProfilePoint> found =
         extractor_.extract({image_.data(), camera_.width, camera_.height, camera_.width});
     std::vector<Point> points;
+    intensity_.clear();
     for (const ProfilePoint& p : found) {
       const Eigen::Vector3d s = model::sensor_point(truth_.data(), p.u, p.v);
       points.emplace_back(s.y(), s.z());
+      intensity_.push_back(p.intensity);
     }
     return points;
   }
+  // The stripe peaks of the last profile, one per point.
+  const std::vector<float>& intensity() const { return intensity_; }
   const world::Scene& scene() const { return *scene_; }
 
  private:
@@ -90,6 +94,7 @@ class RenderedLapJoint {
   sensors::LineExtractor extractor_;
   std::vector<virtual_cell::StripeColumn> columns_;
   std::vector<std::uint8_t> image_;
+  std::vector<float> intensity_;
   std::uint64_t frame_ = 0;
 };
 
@@ -99,11 +104,8 @@ struct PoseCase {
 };
 
 // The seven poses of the paper's validation, twenty profiles each along the edge: the mean error
-// of the edge point (the detection's bias) and its scatter, per pose. The columns sample the
-// image at whole pixels, so where the edge falls within a column is lost: each profile's edge is
-// within half a point spacing (about 0.045 mm here), and the rule (the middle between the upper
-// sheet's last point and the next) is unbiased over positions, as a real path's lateral wander
-// (here ±0.15 mm, about three columns) spreads them.
+// of the edge point (the detection's bias) and its scatter, per pose, with a real path's lateral
+// wander (here ±0.15 mm, about three columns).
 TEST(LapSeamDetector, FindsTheEdgeOfRenderedLapJointsFromTheSevenPoses) {
   RenderedLapJoint cell(lap_scene());
   std::mt19937 rng(21);
@@ -118,7 +120,7 @@ TEST(LapSeamDetector, FindsTheEdgeOfRenderedLapJointsFromTheSevenPoses) {
       Pose pose = pose_on_edge(cell.scene(), 0.3 + 0.02 * k, c.dz, c.rx, c.ry);
       pose.translation() += wander(rng) * pose.linear().col(1);
       const std::vector<Point> pts = cell.profile(pose);
-      const Result r = detect_lap_edge(pts, Options{});
+      const Result r = detect_lap_edge(pts, Options{}, cell.intensity());
       ASSERT_TRUE(r.edge.has_value()) << c.name << " " << k << ": " << r.message;
       const Point truth = true_edge(pose, 2.0);
       const Point err = r.edge->edge - truth;
@@ -138,6 +140,52 @@ TEST(LapSeamDetector, FindsTheEdgeOfRenderedLapJointsFromTheSevenPoses) {
     EXPECT_LT(std::abs(mean_z), 0.02) << c.name;
     EXPECT_LT(rms_y, 0.04) << c.name;
     EXPECT_LT(rms_z, 0.03) << c.name;
+  }
+}
+
+// Without wander the edge stays at one place within a column, as in a straight scan. The camera
+// samples whole columns (about 0.09 mm here), so the points alone only place the edge within one
+// (the middle of it: up to 0.045 mm off); the brightness of the upper sheet's last column, lit in
+// proportion to the part the sheet covers, places it within the column.
+TEST(LapSeamDetector, TheLastColumnsBrightnessPlacesTheEdgeWithinTheColumn) {
+  RenderedLapJoint cell(lap_scene());
+  const double column_mm = 0.09;
+  struct View {
+    const char* name;
+    double rx;
+    bool turned;  // looking from the other side: the upper sheet comes last in the profile
+  };
+  for (const View& c :
+       {View{"REF", 0, false}, View{"+RX", 10, false}, View{"REF turned", 0, true}}) {
+    double worst_points = 0, worst_intensity = 0;
+    for (int step = 0; step < 5; ++step) {
+      double sum_points = 0, sum_intensity = 0;
+      const int n = 24;
+      for (int k = 0; k < n; ++k) {
+        Pose pose = pose_on_edge(cell.scene(), 0.2 + 0.025 * k, 0, c.rx, 0);
+        if (c.turned)
+          pose.linear() =
+              pose.linear() * Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitZ());
+        pose.translation() += (0.2 * step * column_mm) * pose.linear().col(1);
+        const std::vector<Point> pts = cell.profile(pose);
+        const Result by_points = detect_lap_edge(pts, Options{});
+        const Result by_intensity = detect_lap_edge(pts, Options{}, cell.intensity());
+        ASSERT_TRUE(by_points.edge && by_intensity.edge) << c.name << " " << step << " " << k;
+        EXPECT_GE(by_intensity.edge->edge_coverage, 0.0);
+        EXPECT_EQ(by_points.edge->edge_coverage, -1.0);
+        const Point truth = true_edge(pose, 2.0);
+        sum_points += by_points.edge->edge.x() - truth.x();
+        sum_intensity += by_intensity.edge->edge.x() - truth.x();
+      }
+      worst_points = std::max(worst_points, std::abs(sum_points / n));
+      worst_intensity = std::max(worst_intensity, std::abs(sum_intensity / n));
+    }
+    std::printf(
+        "%-10s worst mean edge error over the column: %.4f mm from the points, %.4f mm "
+        "with the last column's brightness\n",
+        c.name, worst_points, worst_intensity);
+    EXPECT_GT(worst_points, 0.02) << c.name;  // the quantisation is there to remove
+    EXPECT_LT(worst_intensity, 0.012) << c.name;
   }
 }
 

@@ -127,7 +127,7 @@ LaserRenderer::Sample LaserRenderer::cast(const Pose& sensor_in_scene, double an
   return s;
 }
 
-void LaserRenderer::fill(const Sample& a, const Sample& b,
+void LaserRenderer::fill(const Sample& a, const Sample& b, int piece,
                          std::vector<StripeColumn>& columns) const {
   const double lo = std::min(a.u, b.u), hi = std::max(a.u, b.u);
   const int first = std::max(0, static_cast<int>(std::ceil(lo)));
@@ -141,6 +141,29 @@ void LaserRenderer::fill(const Sample& a, const Sample& b,
     if (c.lit() && c.intensity >= intensity) continue;
     c.v = static_cast<float>(a.v + s * (b.v - a.v));
     c.intensity = static_cast<float>(intensity);
+    c.piece = piece;
+  }
+}
+
+void LaserRenderer::cover_end(const Sample& inner, const Sample& end, int piece,
+                              std::vector<StripeColumn>& columns) const {
+  const long u = std::lround(end.u);  // column u spans [u - 1/2, u + 1/2]
+  if (u < 0 || u >= settings_.width || inner.u == end.u) return;
+  const double coverage = inner.u < end.u ? end.u - (u - 0.5) : (u + 0.5) - end.u;
+  StripeColumn& c = columns[std::size_t(u)];
+  if (c.piece == piece) {
+    // The piece covers the column's centre and lit it in full.
+    c.intensity = static_cast<float>(coverage * c.intensity);
+    c.coverage = static_cast<float>(coverage);
+  } else if (const double intensity = coverage * end.intensity;
+             !c.lit() || c.intensity < intensity) {
+    // It reaches into the column short of its centre: the light comes from the covered part,
+    // and its centre row is the stripe's in the middle of that part.
+    const double s = std::min(1.0, 0.5 * coverage / std::abs(inner.u - end.u));
+    c.v = static_cast<float>(end.v + s * (inner.v - end.v));
+    c.intensity = static_cast<float>(intensity);
+    c.piece = piece;
+    c.coverage = static_cast<float>(coverage);
   }
 }
 
@@ -152,6 +175,14 @@ void LaserRenderer::trace(const Pose& sensor_in_scene, std::vector<StripeColumn>
     return cast(sensor_in_scene, -half + 2 * half * k / (n - 1), fan_[k].x(), fan_[k].y());
   };
   Sample previous = ray(0);
+  int piece = 0;
+  // The ends of pieces, found as the fan is traced; their columns are corrected at the end, once
+  // every piece has been filled.
+  struct End {
+    Sample inner, end;
+    int piece;
+  };
+  std::vector<End> ends;
   for (int k = 1; k < n; ++k) {
     const Sample next = ray(k);
     // One smooth piece of surface: same surface, no jump in the image, no kink.
@@ -160,10 +191,12 @@ void LaserRenderer::trace(const Pose& sensor_in_scene, std::vector<StripeColumn>
              std::abs(x.v - y.v) < 4.0 && x.normal.dot(y.normal) > kKinkCosine;
     };
     if (same_piece(previous, next)) {
-      fill(previous, next, columns);
+      fill(previous, next, piece, columns);
     } else if (previous.valid || next.valid) {
       // An edge between them: bisect to the last sample on each piece, so that the stripe runs up
-      // to within 1/256 of the ray spacing (a few thousandths of a pixel) of every edge.
+      // to within 1/256 of the ray spacing (a few thousandths of a pixel) of every edge. The
+      // previous piece's end first; the next piece starts after it, and not necessarily at the
+      // same angle (the camera's view past an edge is cut at one angle, the laser's at another).
       Sample left = previous, right = next;
       Sample inner_left = previous, inner_right = next;
       for (int i = 0; i < 8; ++i) {
@@ -175,11 +208,34 @@ void LaserRenderer::trace(const Pose& sensor_in_scene, std::vector<StripeColumn>
           right = mid;
         }
       }
-      if (previous.valid) fill(previous, inner_left, columns);
-      if (next.valid && same_piece(inner_right, next)) fill(inner_right, next, columns);
+      if (next.valid) {
+        Sample outside = left;  // on the previous piece or none: not on the next one
+        for (int i = 0; i < 8; ++i) {
+          const Sample mid = cast(sensor_in_scene, 0.5 * (outside.angle + inner_right.angle));
+          if (same_piece(mid, next))
+            inner_right = mid;
+          else
+            outside = mid;
+        }
+      }
+      // At a kink (a cone's rim) the stripe runs on unbroken: the column holding it is lit in
+      // full, by both pieces together.
+      const bool unbroken = previous.valid && next.valid &&
+                            std::abs(inner_left.u - inner_right.u) < 0.1 &&
+                            std::abs(inner_left.v - inner_right.v) < 0.5;
+      if (previous.valid) {
+        fill(previous, inner_left, piece, columns);
+        if (!unbroken) ends.push_back({previous, inner_left, piece});
+      }
+      ++piece;
+      if (next.valid && same_piece(inner_right, next)) {
+        fill(inner_right, next, piece, columns);
+        if (!unbroken) ends.push_back({next, inner_right, piece});
+      }
     }
     previous = next;
   }
+  for (const End& e : ends) cover_end(e.inner, e.end, e.piece, columns);
 }
 
 void LaserRenderer::render(const std::vector<StripeColumn>& columns, std::uint64_t frame,

@@ -56,6 +56,8 @@ struct Traced {
   std::vector<StripeColumn> columns;
 };
 
+// The columns that a piece of surface covers only in part (where it ends) hold the stripe of
+// that part, not of the column's centre; they are checked on their own below.
 TEST(LaserRenderer, TracedStripeLiesOnTheSurfaceThroughTheMeasurementModel) {
   for (const char* scene : kScenes) {
     const View s = view_of(scene, NoiseModel::none());
@@ -63,11 +65,56 @@ TEST(LaserRenderer, TracedStripeLiesOnTheSurfaceThroughTheMeasurementModel) {
     std::vector<ProfilePoint> points;
     t.renderer.profile(t.columns, 0, points);
     ASSERT_GT(points.size(), 600u) << scene;
-    const auto d = surface_distances(s, points);
-    std::printf("%s: %zu columns lit, trace rms %.2e mm, max %.2e mm\n", scene, points.size(),
-                rms(d), *std::max_element(d.begin(), d.end()));
+    std::vector<ProfilePoint> whole;
+    for (const ProfilePoint& p : points)
+      if (t.columns[std::size_t(p.u)].coverage == 1) whole.push_back(p);
+    const auto d = surface_distances(s, whole);
+    std::printf("%s: %zu columns lit (%zu in part), trace rms %.2e mm, max %.2e mm\n", scene,
+                points.size(), points.size() - whole.size(), rms(d),
+                *std::max_element(d.begin(), d.end()));
     EXPECT_LT(rms(d), 1e-5) << scene;  // 10 nm: float storage of the centre, not geometry
+    EXPECT_LT(points.size() - whole.size(), 12u) << scene;  // the ends of broken pieces only
   }
+}
+
+// Where the upper sheet of the lap joint ends, its last column is lit by the part of it the sheet
+// covers, which moves with the sensor by the pixel: the edge's true image point, projected through
+// the model, says how much.
+TEST(LaserRenderer, APiecesEndLightsItsColumnByThePartItCovers) {
+  const View s = view_of("lap-joint", NoiseModel::none());
+  LaserRenderer renderer(s.world->shared_scene(), s.world->true_sensor(), {}, s.world->noise(), 1);
+  std::vector<StripeColumn> columns;
+  double worst = 0;
+  int measured = 0;
+  for (int step = 0; step < 10; ++step) {
+    Pose pose = s.sensor_in_scene;
+    pose.translation() += (0.009 * step) * pose.linear().col(1);  // a tenth of a column a step
+    renderer.trace(pose, columns);
+    // The laser plane (X_S = 0) crosses the edge (the X axis at the upper sheet's top, z = 2).
+    const Pose to_sensor = pose.inverse();
+    const Eigen::Vector3d q0 = to_sensor * Eigen::Vector3d(0, 0, 2.0);
+    const Eigen::Vector3d d = to_sensor.linear() * Eigen::Vector3d::UnitX();
+    const auto edge = model::image_point(s.world->true_sensor(), q0 - (q0.x() / d.x()) * d);
+    ASSERT_TRUE(edge);
+    if (std::getenv("RENDEBUG")) std::fprintf(stderr, "edge image %.4f\n", edge->x());
+    const long u = std::lround(edge->x());
+    const StripeColumn& c = columns[std::size_t(u)];
+    // The upper sheet (y < 0 in the scene) lies on the side of the brighter neighbour's piece.
+    const StripeColumn& left = columns[std::size_t(u - 1)];
+    const StripeColumn& right = columns[std::size_t(u + 1)];
+    const bool upper_left = left.v < right.v;  // nearer: smaller row on this head
+    const double expected =
+        upper_left ? edge->x() - (double(u) - 0.5) : (double(u) + 0.5) - edge->x();
+    const StripeColumn& upper = upper_left ? left : right;
+    if (c.piece != upper.piece) continue;  // the lower sheet's end is the brighter there
+    ++measured;
+    worst = std::max(worst, std::abs(c.coverage - expected));
+    EXPECT_NEAR(c.intensity / upper.intensity, expected, 0.01) << step;
+  }
+  std::printf("%d of 10 sub-pixel positions: coverage within %.2e of the edge's image point\n",
+              measured, worst);
+  EXPECT_GE(measured, 3);
+  EXPECT_LT(worst, 2e-3);
 }
 
 // One frame of `view` rendered and extracted: the surface distances of its points.
@@ -123,7 +170,7 @@ TEST(LaserRenderer, EveryLitPointIsTheFirstThingTheCameraSeesAlongItsRay) {
         s.sensor_in_scene * model::camera_centre_in_sensor(s.world->true_sensor());
     int lit = 0, hidden = 0;
     for (int u = 0; u < 1280; ++u) {
-      if (!columns[u].lit()) continue;
+      if (!columns[u].lit() || columns[u].coverage < 1) continue;  // partial: the stripe's part
       ++lit;
       const Eigen::Vector3d point =
           s.sensor_in_scene *

@@ -34,6 +34,8 @@ struct CameraSettings {
 struct StripeColumn {
   float v = -1;  // < 0: no stripe in this column
   float intensity = 0;
+  int piece = -1;      // the piece of surface (trace's count) that lights it
+  float coverage = 1;  // the part of the column that piece covers: below 1 where it ends there
   [[nodiscard]] bool lit() const { return v >= 0; }
 };
 
@@ -64,7 +66,13 @@ class LaserRenderer {
   [[nodiscard]] Sample cast(const Pose& sensor_in_scene, double angle, double sin_angle,
                             double cos_angle) const;
   [[nodiscard]] Sample cast(const Pose& sensor_in_scene, double angle) const;
-  void fill(const Sample& a, const Sample& b, std::vector<StripeColumn>& columns) const;
+  // The stripe between two samples of one piece of surface, in the columns whose centre it covers.
+  void fill(const Sample& a, const Sample& b, int piece, std::vector<StripeColumn>& columns) const;
+  // Where a piece ends (an edge, an occlusion) at `end`, coming from `inner`: the column holding
+  // the end is lit in proportion to the part of it the piece covers, as a pixel integrates the
+  // light over its width.
+  void cover_end(const Sample& inner, const Sample& end, int piece,
+                 std::vector<StripeColumn>& columns) const;
 
   std::shared_ptr<const world::Scene> scene_;
   model::Parameters truth_;
