@@ -2,6 +2,7 @@
 add_subdirectory(profile-features)
 add_subdirectory(cone-plate)
 add_subdirectory(lap-seam)
+add_subdirectory(v-groove)
 add_subdirectory(calibration-testing)
 add_subdirectory(calibration-powell)
 add_subdirectory(calibration-lm)
