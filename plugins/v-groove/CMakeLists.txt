@@ -12,7 +12,8 @@ target_link_options(v-groove PRIVATE "LINKER:--version-script=${CMAKE_CURRENT_SO
 
 if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
   add_executable(v_groove_tests v_groove_detector_test.cpp)
-  target_link_libraries(v_groove_tests PRIVATE v-groove-core line-extraction seamtrack-virtual
-    GTest::gtest_main)
+  # The planner too: the plan from measured grooves against the plan from the exact ones.
+  target_link_libraries(v_groove_tests PRIVATE v-groove-core multilayer-fill-core line-extraction
+    seamtrack-virtual GTest::gtest_main)
   gtest_discover_tests(v_groove_tests DISCOVERY_TIMEOUT 60)
 endif()

@@ -179,6 +179,21 @@ Result detect_groove(std::span<const Point> raw, const Options& o) {
   g.depth_mm = depth;
   g.area_mm2 = area;
   g.coverage = std::clamp(covered / chord, 0.0, 1.0);
+  // The remaining profile in chord coordinates, left to right; points that double back (an
+  // overhang the chord cannot see under) are left out.
+  g.profile.reserve(top_b.first - top_a.last + 1);
+  auto lateral = [&](const Point& p) {
+    const double s = d.dot(p - corner_a) - chord / 2;
+    return a_left ? s : -s;
+  };
+  std::vector<Point> across{Point(lateral(corner_a), 0.0)};
+  for (std::size_t k = top_a.last + 1; k < top_b.first; ++k)
+    across.emplace_back(lateral(points[k]), std::max(0.0, n.dot(points[k] - corner_a)));
+  across.emplace_back(lateral(corner_b), 0.0);
+  if (!a_left) std::reverse(across.begin(), across.end());
+  for (const Point& q : across)
+    if (g.profile.empty() || (q.x() > g.profile.back().x() && q.x() <= chord / 2 + 1e-9))
+      g.profile.push_back(q);
   const Point centre = 0.5 * (corner_a + corner_b);
   const double depth_left = depth_at((a_left ? top_a : top_b).line, centre, d, n);
   const double depth_right = depth_at((a_left ? top_b : top_a).line, centre, d, n);

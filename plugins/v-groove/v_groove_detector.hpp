@@ -9,6 +9,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "profile_features.hpp"
 
@@ -44,6 +45,10 @@ struct Groove {
   double area_mm2 = 0;         // between the chord and the profile (missing data bridged linearly)
   double coverage = 0;         // the part of the width the points cover, 0 .. 1
   double confidence = 0;       // 0 .. 1
+  // What is left to fill, across the groove: (lateral, depth) with lateral from the chord's
+  // middle (+ towards the right corner) and depth below the chord, from the left top corner
+  // (depth 0) to the right one, lateral increasing. The multilayer planner's GrooveSection.
+  std::vector<Point> profile;
 };
 
 struct Result {

@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "layer_planner.hpp"
 #include "line_extraction.hpp"
 #include "seamtrack/model.hpp"
 #include "seamtrack/virtual/renderer.hpp"
@@ -162,6 +163,63 @@ TEST(VGrooveDetector, MeasuresRenderedGroovesAllRoundThePipe) {
   EXPECT_LT(worst_area, 0.01);
   EXPECT_LT(worst_bevel, 0.5);
   EXPECT_LT(worst_corner, 0.12);  // a bottom corner is known to a column: 0.18 mm along the flank
+}
+
+// What the planner gets: the remaining profile across the groove, from corner to corner.
+TEST(VGrooveDetector, TheRemainingProfileRunsFromCornerToCornerBelowTheChord) {
+  RenderedPipe cell(pipe());
+  const Result r = detect_groove(cell.profile(pose_at(90)), joint_options());
+  ASSERT_TRUE(r.groove) << r.message;
+  const std::vector<Point>& q = r.groove->profile;
+  ASSERT_GT(q.size(), 100u);
+  EXPECT_NEAR(q.front().x(), -r.groove->width_mm / 2, 1e-9);
+  EXPECT_NEAR(q.back().x(), r.groove->width_mm / 2, 1e-9);
+  EXPECT_EQ(q.front().y(), 0);
+  EXPECT_EQ(q.back().y(), 0);
+  for (std::size_t k = 1; k < q.size(); ++k) EXPECT_GT(q[k].x(), q[k - 1].x());
+  EXPECT_NEAR(multilayer::band_area(q, 0, 20), r.groove->area_mm2, 0.005 * r.groove->area_mm2);
+}
+
+// The measured grooves of 16 sections, planned, against the plan of the exact grooves: the layers'
+// areas, so the travel speeds, within 1.5 % in every section (the fill error the measurement alone
+// would cause, against the 3 % target).
+TEST(VGrooveDetector, TheMeasuredGroovesPlanLikeTheExactOnes) {
+  RenderedPipe cell(pipe());
+  LayerPlanProblem measured, exact;
+  const double length = 2 * std::numbers::pi * 100 / 16;
+  for (int section = 0; section < 16; ++section) {
+    const double phi = 22.5 * section;
+    const Result r = detect_groove(cell.profile(pose_at(phi)), joint_options());
+    ASSERT_TRUE(r.groove) << phi << ": " << r.message;
+    GrooveSection m{phi, length, {}};
+    for (const Point& p : r.groove->profile) m.profile.emplace_back(p.x(), p.y());
+    measured.sections.push_back(m);
+    const Truth t = truth_at(cell.scene(), phi);
+    const double half = t.width / 2;
+    GrooveSection e{phi, length, {}};
+    const double x0 = t.top_left.x() + half;  // the chord's middle
+    for (const Point& p : {t.top_left, t.bottom_left, Point(-t.gap / 2, t.depth),
+                           Point(t.gap / 2, t.depth), t.bottom_right, t.top_right})
+      e.profile.emplace_back(p.x() - x0, p.y());
+    exact.sections.push_back(e);
+  }
+  ASSERT_TRUE(multilayer::plan_layers(measured).ok());
+  ASSERT_TRUE(multilayer::plan_layers(exact).ok());
+  ASSERT_EQ(measured.plan.size(), exact.plan.size());
+  double worst = 0;
+  std::printf("plan from measured grooves, worst layer area error per layer:");
+  for (std::size_t k = 0; k < exact.plan.size(); ++k) {
+    EXPECT_EQ(measured.plan[k].beads.size(), exact.plan[k].beads.size()) << k;
+    double layer = 0;
+    for (std::size_t s = 0; s < 16; ++s) {
+      const double e = exact.plan[k].area_mm2[s], m = measured.plan[k].area_mm2[s];
+      layer = std::max(layer, std::abs(m / e - 1));
+    }
+    std::printf(" %.2f %%", 100 * layer);
+    worst = std::max(worst, layer);
+  }
+  std::printf("\n");
+  EXPECT_LT(worst, 0.015);  // against the 3 % fill target
 }
 
 // The gap's variation around the pipe is what the fill adapts to: the measured gaps follow it.
