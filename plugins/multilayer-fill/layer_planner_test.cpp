@@ -67,6 +67,13 @@ TEST(LayerPlanner, FiveEqualLayersFillTheGrooveAndTheCap) {
         EXPECT_NEAR(b.area_mm2[s] * double(l.beads.size()), l.area_mm2[s], 1e-9);
   }
   EXPECT_NEAR(total, exact_area(2) + crown, 1e-6);
+  // 1.2 mm wire at 6 m/min, efficiency 0.95: 107.4 mm³/s, so 15.3 mm² layers take one bead each
+  // at 7.0 mm/s (two would be 7.6 mm², below the 9.0 mm² the fastest travel allows).
+  for (const PlannedLayer& l : p.plan) {
+    ASSERT_EQ(l.beads.size(), 1u) << l.index;
+    EXPECT_NEAR(l.beads[0].speed_mm_s[0], p.process.deposition_mm3_s() / l.area_mm2[0], 1e-9);
+    EXPECT_NEAR(l.beads[0].speed_mm_s[0], 7.03, 0.01);
+  }
   EXPECT_NEAR(p.target_area_mm2[0], total, 1e-6);
   EXPECT_DOUBLE_EQ(p.plan.front().bottom_depth_mm, 10);
   EXPECT_DOUBLE_EQ(p.plan.back().top_depth_mm, -1);
