@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "lap_seam_detector.hpp"
+#include "scan_profiles.hpp"
 #include "seamtrack/sdk.hpp"
 
 namespace {
@@ -67,53 +68,34 @@ class LapSeamDetector final : public Detector {
   }
 
   Result<Detection> detect(const Scan& scan) override {
-    const bool base_frame = scan.parameters && scan.poses.size() == scan.profiles.size();
     Detection detection;
-    std::size_t found = 0, low = 0;
-    std::string last_reason;
+    pf::DetectionTally tally;
     for (std::size_t k = 0; k < scan.profiles.size(); ++k) {
-      const Profile& profile = scan.profiles[k];
-      if (!profile.has_3d() && !scan.parameters)
-        return make_error(ErrorCode::invalid_argument,
-                          "the lap-seam detector needs 3D profiles or the scan's measurement-model "
-                          "parameters");
-      points_.clear();
-      intensity_.clear();
-      for (std::size_t i = 0; i < profile.points.size(); ++i) {
-        const Eigen::Vector3d s =
-            profile.has_3d() ? profile.sensor_points[i]
-                             : model::sensor_point(scan.parameters->data(), profile.points[i].u,
-                                                   profile.points[i].v);
-        if (!std::isfinite(s.y()) || !std::isfinite(s.z())) continue;
-        points_.emplace_back(s.y(), s.z());
-        intensity_.push_back(profile.points[i].intensity);
-      }
+      if (Status s = pf::sensor_points(scan, k, "lap-seam", points_, &intensity_); !s)
+        return s.error();
       const lap_seam::Result r = lap_seam::detect_lap_edge(points_, options_, intensity_);
       if (!r.edge) {
-        last_reason = r.message;
+        tally.last_reason = r.message;
         continue;
       }
       const lap_seam::LapEdge& e = *r.edge;
       if (e.confidence < min_confidence_) {
-        ++low;
-        last_reason = r.message;
+        ++tally.low;
+        tally.last_reason = r.message;
         continue;
       }
-      ++found;
+      ++tally.found;
       Feature f;
       f.type = "lap-edge";
       f.profile_index = k;
-      const Eigen::Vector3d sensor(0.0, e.edge.x(), e.edge.y());
-      f.point = base_frame ? model::base_point(scan.parameters->data(), scan.poses[k].pose, sensor)
-                           : sensor;
+      f.point = pf::feature_point(scan, k, e.edge);
       f.confidence = e.confidence;
       // The upper sheet's normal in the laser plane, towards the head (−Z_S), in the point's
       // frame: path teaching makes it square to the seam.
       const double incline = e.inclination_deg * std::numbers::pi / 180;
       Eigen::Vector3d normal(0, -std::sin(incline), std::cos(incline));
       if (normal.z() > 0) normal = -normal;
-      if (base_frame)
-        normal = (scan.poses[k].pose * model::hand_eye_pose(*scan.parameters)).linear() * normal;
+      normal = pf::feature_direction(scan, k, normal);
       f.measures = {{"y_mm", e.edge.x()},
                     {"normal_x", normal.x()},
                     {"normal_y", normal.y()},
@@ -127,11 +109,7 @@ class LapSeamDetector final : public Detector {
                     {"edge_coverage", e.edge_coverage}};
       detection.features.push_back(std::move(f));
     }
-    detection.message = fmt::format(
-        "lap edge in {} of {} profiles ({} frame){}{}", found, scan.profiles.size(),
-        base_frame ? "base" : "sensor",
-        low > 0 ? fmt::format("; {} below confidence {}", low, min_confidence_) : "",
-        found < scan.profiles.size() && !last_reason.empty() ? "; last miss: " + last_reason : "");
+    detection.message = tally.message("lap edge", scan, min_confidence_);
     return detection;
   }
 

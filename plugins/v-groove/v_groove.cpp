@@ -7,6 +7,7 @@
 #include <cmath>
 #include <vector>
 
+#include "scan_profiles.hpp"
 #include "seamtrack/sdk.hpp"
 #include "v_groove_detector.hpp"
 
@@ -56,43 +57,27 @@ class VGrooveDetector final : public Detector {
   }
 
   Result<Detection> detect(const Scan& scan) override {
-    const bool base_frame = scan.parameters && scan.poses.size() == scan.profiles.size();
     Detection detection;
-    std::size_t found = 0, low = 0;
-    std::string last_reason;
+    pf::DetectionTally tally;
     for (std::size_t k = 0; k < scan.profiles.size(); ++k) {
-      const Profile& profile = scan.profiles[k];
-      if (!profile.has_3d() && !scan.parameters)
-        return make_error(ErrorCode::invalid_argument,
-                          "the v-groove detector needs 3D profiles or the scan's "
-                          "measurement-model parameters");
-      points_.clear();
-      for (std::size_t i = 0; i < profile.points.size(); ++i) {
-        const Eigen::Vector3d s =
-            profile.has_3d() ? profile.sensor_points[i]
-                             : model::sensor_point(scan.parameters->data(), profile.points[i].u,
-                                                   profile.points[i].v);
-        if (std::isfinite(s.y()) && std::isfinite(s.z())) points_.emplace_back(s.y(), s.z());
-      }
+      if (Status s = pf::sensor_points(scan, k, "v-groove", points_); !s) return s.error();
       const v_groove::Result r = v_groove::detect_groove(points_, options_);
       if (!r.groove) {
-        last_reason = r.message;
+        tally.last_reason = r.message;
         continue;
       }
       const v_groove::Groove& g = *r.groove;
       if (g.confidence < min_confidence_) {
-        ++low;
-        last_reason = r.message;
+        ++tally.low;
+        tally.last_reason = r.message;
         continue;
       }
-      ++found;
+      ++tally.found;
       Feature f;
       f.type = "v-groove";
       f.profile_index = k;
       const pf::Point root = 0.5 * (g.bottom_left + g.bottom_right);
-      const Eigen::Vector3d sensor(0.0, root.x(), root.y());
-      f.point = base_frame ? model::base_point(scan.parameters->data(), scan.poses[k].pose, sensor)
-                           : sensor;
+      f.point = pf::feature_point(scan, k, root);
       f.confidence = g.confidence;
       f.measures = {{"root_gap_mm", g.root_gap_mm},
                     {"width_mm", g.width_mm},
@@ -115,11 +100,7 @@ class VGrooveDetector final : public Detector {
       }
       detection.features.push_back(std::move(f));
     }
-    detection.message = fmt::format(
-        "v-groove in {} of {} profiles ({} frame){}{}", found, scan.profiles.size(),
-        base_frame ? "base" : "sensor",
-        low > 0 ? fmt::format("; {} below confidence {}", low, min_confidence_) : "",
-        found < scan.profiles.size() && !last_reason.empty() ? "; last miss: " + last_reason : "");
+    detection.message = tally.message("v-groove", scan, min_confidence_);
     return detection;
   }
 
