@@ -145,6 +145,24 @@ void LaserRenderer::fill(const Sample& a, const Sample& b, int piece,
   }
 }
 
+void LaserRenderer::fill_bent(const Pose& sensor_in_scene, const Sample& a, const Sample& b,
+                              int depth, int piece, std::vector<StripeColumn>& columns) const {
+  if (depth == 0 || a.normal.dot(b.normal) > kKinkCosine) {
+    fill(a, b, piece, columns);
+    return;
+  }
+  const Sample mid = cast(sensor_in_scene, 0.5 * (a.angle + b.angle));
+  const bool joined = mid.valid && mid.surface == a.surface && std::abs(mid.u - a.u) < 4.0 &&
+                      std::abs(mid.v - a.v) < 4.0 && std::abs(mid.u - b.u) < 4.0 &&
+                      std::abs(mid.v - b.v) < 4.0;
+  if (!joined) {  // not one piece after all (a sliver of something else between): leave it dark
+    fill(a, a, piece, columns);
+    return;
+  }
+  fill_bent(sensor_in_scene, a, mid, depth - 1, piece, columns);
+  fill_bent(sensor_in_scene, mid, b, depth - 1, piece, columns);
+}
+
 void LaserRenderer::cover_end(const Sample& inner, const Sample& end, int piece,
                               std::vector<StripeColumn>& columns) const {
   const long u = std::lround(end.u);  // column u spans [u - 1/2, u + 1/2]
@@ -190,8 +208,15 @@ void LaserRenderer::trace(const Pose& sensor_in_scene, std::vector<StripeColumn>
       return x.valid && y.valid && x.surface == y.surface && std::abs(x.u - y.u) < 4.0 &&
              std::abs(x.v - y.v) < 4.0 && x.normal.dot(y.normal) > kKinkCosine;
     };
+    // The same surface, unbroken in the image, but the normals more than the kink limit apart:
+    // a curved wall (a cone's, off its axis) or a crease (its apex, a groove's corner).
+    const bool bent = previous.valid && next.valid && previous.surface == next.surface &&
+                      std::abs(previous.u - next.u) < 4.0 && std::abs(previous.v - next.v) < 4.0 &&
+                      previous.normal.dot(next.normal) <= kKinkCosine;
     if (same_piece(previous, next)) {
       fill(previous, next, piece, columns);
+    } else if (bent) {
+      fill_bent(sensor_in_scene, previous, next, 8, piece, columns);
     } else if (previous.valid || next.valid) {
       // An edge between them: bisect to the last sample on each piece, so that the stripe runs up
       // to within 1/256 of the ray spacing (a few thousandths of a pixel) of every edge. The

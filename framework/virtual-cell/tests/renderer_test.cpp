@@ -77,6 +77,35 @@ TEST(LaserRenderer, TracedStripeLiesOnTheSurfaceThroughTheMeasurementModel) {
   }
 }
 
+// Off the holes' centres the laser line cuts the cone walls in curves whose normal turns fast near
+// the deepest point: no kink, and no edge. The stripe runs on unbroken along them, every column lit
+// and on the surface.
+TEST(LaserRenderer, OffTheHoleCentresTheStripeRunsUnbrokenAlongTheWalls) {
+  for (double along : {0.37, 0.43, 0.61}) {
+    const View s = view_of("cone-plate-small", NoiseModel::none(), along);
+    const Traced t(s);
+    std::vector<ProfilePoint> points;
+    t.renderer.profile(t.columns, 0, points);
+    std::vector<ProfilePoint> whole;
+    for (const ProfilePoint& p : points)
+      if (t.columns[std::size_t(p.u)].coverage == 1) whole.push_back(p);
+    const auto d = surface_distances(s, whole);
+    int dark = 0;  // unlit columns between the first and the last lit one
+    const auto lit = [&](int u) { return t.columns[std::size_t(u)].lit(); };
+    int first = 0, last = 1279;
+    while (first < 1280 && !lit(first)) ++first;
+    while (last > first && !lit(last)) --last;
+    for (int u = first; u <= last; ++u) dark += lit(u) ? 0 : 1;
+    std::printf("along %.2f: %zu columns lit (%zu in part, %d dark inside), rms %.2e mm\n", along,
+                points.size(), points.size() - whole.size(), dark, rms(d));
+    // 0.1 µm: the stripe is interpolated between samples whose normals agree within 2°, along
+    // curved walls.
+    EXPECT_LT(rms(d), 1e-4) << along;
+    EXPECT_LT(points.size() - whole.size(), 12u) << along;
+    EXPECT_LT(dark, 12) << along;
+  }
+}
+
 // Where the upper sheet of the lap joint ends, its last column is lit by the part of it the sheet
 // covers, which moves with the sensor by the pixel: the edge's true image point, projected through
 // the model, says how much.

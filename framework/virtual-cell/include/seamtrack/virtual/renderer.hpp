@@ -68,6 +68,12 @@ class LaserRenderer {
   [[nodiscard]] Sample cast(const Pose& sensor_in_scene, double angle) const;
   // The stripe between two samples of one piece of surface, in the columns whose centre it covers.
   void fill(const Sample& a, const Sample& b, int piece, std::vector<StripeColumn>& columns) const;
+  // Between two samples of one surface, unbroken in the image, whose normals differ by more than
+  // the kink limit: a curved wall or a crease. Halved until neighbouring normals agree (a crease
+  // stops after `depth` halvings, a 1/256 of the ray spacing), every part filled: the stripe runs
+  // on unbroken.
+  void fill_bent(const Pose& sensor_in_scene, const Sample& a, const Sample& b, int depth,
+                 int piece, std::vector<StripeColumn>& columns) const;
   // Where a piece ends (an edge, an occlusion) at `end`, coming from `inner`: the column holding
   // the end is lit in proportion to the part of it the piece covers, as a pixel integrates the
   // light over its width.
