@@ -155,10 +155,7 @@ void LaserRenderer::fill_bent(const Pose& sensor_in_scene, const Sample& a, cons
   const bool joined = mid.valid && mid.surface == a.surface && std::abs(mid.u - a.u) < 4.0 &&
                       std::abs(mid.v - a.v) < 4.0 && std::abs(mid.u - b.u) < 4.0 &&
                       std::abs(mid.v - b.v) < 4.0;
-  if (!joined) {  // not one piece after all (a sliver of something else between): leave it dark
-    fill(a, a, piece, columns);
-    return;
-  }
+  if (!joined) return;  // not one piece after all (a sliver of something else between): dark
   fill_bent(sensor_in_scene, a, mid, depth - 1, piece, columns);
   fill_bent(sensor_in_scene, mid, b, depth - 1, piece, columns);
 }
@@ -233,7 +230,8 @@ void LaserRenderer::trace(const Pose& sensor_in_scene, std::vector<StripeColumn>
           right = mid;
         }
       }
-      if (next.valid) {
+      // (Unless the first halving ended on the next piece already: one edge, at one angle.)
+      if (next.valid && inner_right.angle != right.angle) {
         Sample outside = left;  // on the previous piece or none: not on the next one
         for (int i = 0; i < 8; ++i) {
           const Sample mid = cast(sensor_in_scene, 0.5 * (outside.angle + inner_right.angle));
