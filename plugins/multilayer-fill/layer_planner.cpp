@@ -175,20 +175,19 @@ Result<Summary> plan_layers(LayerPlanProblem& p, const PlannerOptions& options) 
   const int layers = p.layers;
 
   // The cap's width: the widest groove plus the overhang on each side.
-  double groove_width = 0, deepest = 0, circumference = 0, weights = 0;
+  double groove_width = 0, deepest = 0, circumference = 0;
   for (const GrooveSection& g : p.sections) {
     groove_width = std::max(groove_width, g.profile.back().x() - g.profile.front().x());
     for (const Eigen::Vector2d& q : g.profile) deepest = std::max(deepest, q.y());
     circumference += g.length_mm;
   }
-  weights = circumference;
   const double cap_width = groove_width + 2 * p.cap_overhang_mm;
   const double crown = crown_area(cap_width, p.cap_height_mm);
   // The mean section (weighted by length), between two depths.
   auto mean_band = [&](double from, double to) {
     double sum = 0;
     for (const GrooveSection& g : p.sections) sum += g.length_mm * band_area(g.profile, from, to);
-    return sum / weights;
+    return sum / circumference;
   };
   for (const GrooveSection& g : p.sections)
     p.target_area_mm2.push_back(band_area(g.profile, 0, deepest) + crown);
