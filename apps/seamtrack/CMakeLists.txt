@@ -12,7 +12,11 @@ add_executable(seamtrack
   command_scan.cpp
   command_validate.cpp
   command_track.cpp
+  command_weld.cpp
   seam_job.cpp
+  weld_job.cpp
+  weld_inspection.cpp
+  weld_report.cpp
   lap_validation.cpp
   scan_job.cpp
   cell_session.cpp

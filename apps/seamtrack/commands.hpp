@@ -26,5 +26,6 @@ Command add_history_command(CLI::App& app, const GlobalOptions& global);
 Command add_calibrate_command(CLI::App& app, const GlobalOptions& global);
 Command add_validate_command(CLI::App& app, const GlobalOptions& global);
 Command add_track_command(CLI::App& app, const GlobalOptions& global);
+Command add_weld_command(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace seamtrack::cli

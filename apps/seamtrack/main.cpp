@@ -59,6 +59,7 @@ tree, then the install directory.)");
   const Command calibrate = add_calibrate_command(app, global);
   const Command validate = add_validate_command(app, global);
   const Command track = add_track_command(app, global);
+  const Command weld = add_weld_command(app, global);
 
   try {
     app.parse(argc, argv);
@@ -83,7 +84,7 @@ tree, then the install directory.)");
          {std::pair{"plugins", plugins}, std::pair{"check", check}, std::pair{"demo", demo},
           std::pair{"scan", scan}, std::pair{"bench", bench}, std::pair{"history", history},
           std::pair{"calibrate", calibrate}, std::pair{"validate", validate},
-          std::pair{"track", track}})
+          std::pair{"track", track}, std::pair{"weld", weld}})
       if (app.got_subcommand(name)) return command();
   } catch (const std::exception& e) {
     // Our own bug: say so rather than abort, and leave the exit code meaningful.

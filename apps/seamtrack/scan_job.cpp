@@ -70,7 +70,8 @@ Result<json> scan_scene(CellSession& session, const model::Parameters& p,
   const Pose scene_pose = session.world->scene_pose();
   const Pose scene_from_base = scene_pose.inverse();
   const model::Triangulator model(p);
-  const world::Scene& scene = session.world->scene();
+  const std::shared_ptr<const world::Scene> current = session.world->shared_scene();
+  const world::Scene& scene = *current;
   const auto& passes = scene.scan_passes();
   const auto* datasheet = sensor->capability<SensorModel>();
   const int width = datasheet ? datasheet->image_width() : 1280;

@@ -8,6 +8,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "cell_session.hpp"
+#include "job_reader.hpp"
 #include "scan_job.hpp"
 #include "scanner.hpp"
 #include "seamtrack/atomic_file.hpp"
@@ -21,52 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-// ---- the job file ----
-
-struct JobReader {
-  const fs::path& file;
-  Status status;
-
-  void fail(const std::string& key, const std::string& message) {
-    if (status)
-      status = make_error(ErrorCode::invalid_argument, key + ": " + message, file.string());
-  }
-  // Refuses keys outside `known` (a typo must not silently fall back to a default).
-  void only(const YAML::Node& node, const std::string& where, std::set<std::string> known) {
-    if (!node || !node.IsMap()) return;
-    for (const auto& kv : node) {
-      const auto key = kv.first.as<std::string>();
-      if (!known.contains(key))
-        fail(where + key, "unknown key (known: " + fmt::format("{}", fmt::join(known, ", ")) + ")");
-    }
-  }
-  void number(const YAML::Node& node, const std::string& key, double& value, double lo, double hi) {
-    if (!node[key]) return;
-    try {
-      const double v = node[key].as<double>();
-      if (!(v >= lo && v <= hi)) return fail(key, fmt::format("{} is outside [{}, {}]", v, lo, hi));
-      value = v;
-    } catch (const YAML::Exception&) {
-      fail(key, "must be a number");
-    }
-  }
-  void vector(const YAML::Node& node, const std::string& key, Eigen::Vector3d& value,
-              bool required) {
-    if (!node[key]) {
-      if (required) fail(key, "missing: three numbers [x, y, z] in mm");
-      return;
-    }
-    try {
-      const auto v = node[key].as<std::vector<double>>();
-      if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
-        return fail(key, "must be three finite numbers [x, y, z]");
-      value = {v[0], v[1], v[2]};
-    } catch (const YAML::Exception&) {
-      fail(key, "must be three numbers [x, y, z]");
-    }
-  }
-};
 
 // ---- measuring against the truth (virtual cell) ----
 
@@ -153,16 +108,9 @@ Result<SeamJob> read_seam_job(const fs::path& file) {
   r.number(root, "scan_speed_mm_s", job.scan_speed_mm_s, 0.1, 500);
   r.vector(root, "focus_offset_mm", job.focus_offset_mm, false);
   if (root["tool"]) {
-    try {
-      const auto v = root["tool"].as<std::vector<double>>();
-      if (v.size() != 6 ||
-          !std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); }))
-        r.fail("tool", "must be six finite numbers [X, Y, Z, Rx, Ry, Rz] (mm, deg)");
-      else
-        job.tool = std::array<double, 6>{v[0], v[1], v[2], v[3], v[4], v[5]};
-    } catch (const YAML::Exception&) {
-      r.fail("tool", "must be six numbers [X, Y, Z, Rx, Ry, Rz] (mm, deg)");
-    }
+    std::array<double, 6> tool{};
+    r.six(root, "tool", tool, true);
+    job.tool = tool;
   }
   r.number(root, "work_angle_deg", job.work_angle_deg, -60, 60);
   r.number(root, "travel_angle_deg", job.travel_angle_deg, -45, 45);

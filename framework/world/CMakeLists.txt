@@ -6,7 +6,8 @@ add_library(seamtrack-world STATIC
   src/scene.cpp
   src/scene_file.cpp
   src/scene_reader.cpp
-  src/v_groove_pipe.cpp)
+  src/v_groove_pipe.cpp
+  src/weld_metal.cpp)
 add_library(seamtrack::world ALIAS seamtrack-world)
 target_include_directories(seamtrack-world
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
@@ -30,6 +31,7 @@ if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
     tests/lap_joint_test.cpp
     tests/scene_file_test.cpp
     tests/v_groove_pipe_test.cpp
+    tests/weld_metal_test.cpp
     tests/consistency_test.cpp)
   target_link_libraries(world_tests PRIVATE seamtrack-world GTest::gtest_main)
   target_compile_definitions(world_tests PRIVATE

@@ -105,7 +105,10 @@ Status write_curves_png(const fs::path& file, const std::string& title, const st
     int legend_x = ax.area.br().x - 4;
     for (std::size_t k = 0; k < panel.curves.size(); ++k) {
       const Curve& c = panel.curves[k];
-      const cv::Scalar colour = bgr(kAxisColours[k % 3]);
+      // The axis colours first, then three more (orange, purple, grey) for up to six curves.
+      static const cv::Scalar kMore[] = {cv::Scalar(0, 140, 230), cv::Scalar(160, 60, 130),
+                                         cv::Scalar(120, 120, 120)};
+      const cv::Scalar colour = k < 3 ? bgr(kAxisColours[k]) : kMore[(k - 3) % 3];
       std::vector<cv::Point> run;
       auto flush = [&] {
         if (run.size() > 1) cv::polylines(img, run, false, colour, 1, cv::LINE_AA);

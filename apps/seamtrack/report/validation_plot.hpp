@@ -28,7 +28,8 @@ Status write_pose_accuracy_png(const std::filesystem::path& file,
 namespace seamtrack::report {
 
 // Curves against one x axis, in panels stacked top to bottom: each panel its own y axis, its
-// curves in the axis colours (the first in red, then green, blue), and ±target dashed when given.
+// curves in the axis colours (the first in red, then green, blue; then orange, purple, grey), and
+// ±target dashed when given.
 struct Curve {
   std::string name;
   std::vector<double> x, y;  // same length; non-finite points are gaps

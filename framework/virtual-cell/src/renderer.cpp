@@ -319,8 +319,18 @@ namespace seamtrack::virtual_cell {
 VirtualHead::VirtualHead(std::shared_ptr<World> world, const CameraSettings& camera,
                          std::string_view stream)
     : world_(std::move(world)),
+      generation_(world_->scene_generation()),
       renderer_(world_->shared_scene(), world_->true_sensor(), camera, world_->noise(),
-                world_->stream_seed(stream)) {}
+                world_->stream_seed(stream)),
+      seed_(world_->stream_seed(stream)) {}
+
+void VirtualHead::follow_scene() {
+  const std::uint64_t now = world_->scene_generation();
+  if (now == generation_) return;
+  generation_ = now;
+  renderer_ = LaserRenderer(world_->shared_scene(), world_->true_sensor(), renderer_.settings(),
+                            world_->noise(), seed_);
+}
 
 Pose VirtualHead::sensor_in_scene(Timestamp t) const {
   const Pose hand_eye = model::hand_eye_pose(world_->true_sensor());
@@ -330,11 +340,13 @@ Pose VirtualHead::sensor_in_scene(Timestamp t) const {
 }
 
 void VirtualHead::render(Timestamp t, std::uint64_t frame, std::span<std::uint8_t> image) {
+  follow_scene();
   renderer_.trace(sensor_in_scene(t), columns_);
   renderer_.render(columns_, frame, image);
 }
 
 void VirtualHead::profile(Timestamp t, std::uint64_t frame, std::vector<ProfilePoint>& points) {
+  follow_scene();
   renderer_.trace(sensor_in_scene(t), columns_);
   renderer_.profile(columns_, frame, points);
 }

@@ -68,11 +68,25 @@ Result<std::shared_ptr<World>> World::create(const WorldConfig& config) {
   if (!scene) return scene.error();
   std::shared_ptr<World> w(new World());
   w->config_ = config;
+  w->loaded_ = *scene;
   w->scene_ = std::move(*scene);
   w->nominal_ = virtual_head_datasheet();
   w->truth_ = config.perturbed_sensor ? perturbed_sensor(w->nominal_, config.seed) : w->nominal_;
   set_user_frame_pose(w->truth_, config.scene_pose);
   return w;
+}
+
+std::shared_ptr<const world::Scene> World::shared_scene() const {
+  std::lock_guard lock(mutex_);
+  return scene_;
+}
+
+void World::set_scene(std::shared_ptr<const world::Scene> scene) {
+  {
+    std::lock_guard lock(mutex_);
+    scene_ = std::move(scene);
+  }
+  generation_.fetch_add(1);
 }
 
 void World::attach_arm(const ArmTruth* arm) {

@@ -97,7 +97,8 @@ class LaserRenderer {
 
 // The virtual head: the world's true sensor on the world's robot, seen through a camera. What a
 // frame exposed at a time shows; shared by simulated-profilometer and by the fake camera behind
-// laser-profilometer on the virtual cell. Not thread-safe (one frame at a time).
+// laser-profilometer on the virtual cell. Not thread-safe (one frame at a time). It follows the
+// world's scene: a frame after World::set_scene shows the new one.
 class VirtualHead {
  public:
   // `stream` names the head's random stream (world.stream_seed), so that two heads differ.
@@ -117,8 +118,12 @@ class VirtualHead {
   [[nodiscard]] World& world() { return *world_; }
 
  private:
+  void follow_scene();  // a new renderer when the world's scene has changed
+
   std::shared_ptr<World> world_;
+  std::uint64_t generation_;
   LaserRenderer renderer_;
+  std::uint64_t seed_;
   std::vector<StripeColumn> columns_;
 };
 

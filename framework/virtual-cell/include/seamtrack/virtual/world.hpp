@@ -95,8 +95,14 @@ class World {
   static Result<std::shared_ptr<World>> create(const WorldConfig& config);
 
   [[nodiscard]] const WorldConfig& config() const { return config_; }
-  [[nodiscard]] const world::Scene& scene() const { return *scene_; }
-  [[nodiscard]] std::shared_ptr<const world::Scene> shared_scene() const { return scene_; }
+  // The scene as loaded, for its fixed facts (name, kind, scan passes: a changed scene keeps
+  // them); shared_scene() is the scene as it is now, to render and to grade against.
+  [[nodiscard]] const world::Scene& scene() const { return *loaded_; }
+  [[nodiscard]] std::shared_ptr<const world::Scene> shared_scene() const;
+  // Replaces the scene (the virtual welding process adds its beads so): the heads see the new one
+  // from their next frame. Each change counts one generation up.
+  void set_scene(std::shared_ptr<const world::Scene> scene);
+  [[nodiscard]] std::uint64_t scene_generation() const { return generation_.load(); }
   [[nodiscard]] const Pose& scene_pose() const { return config_.scene_pose; }
   [[nodiscard]] const NoiseModel& noise() const { return config_.noise; }
   [[nodiscard]] std::uint64_t seed() const { return config_.seed; }
@@ -118,9 +124,10 @@ class World {
  private:
   World() = default;
   WorldConfig config_;
-  std::shared_ptr<const world::Scene> scene_;
+  std::shared_ptr<const world::Scene> loaded_, scene_;
   model::Parameters nominal_{}, truth_{};
   VirtualClock clock_;
+  std::atomic<std::uint64_t> generation_{0};
   mutable std::mutex mutex_;
   const ArmTruth* arm_ = nullptr;
 };
