@@ -34,6 +34,18 @@ target_compile_definitions(scan_tests PRIVATE
 add_dependencies(scan_tests seamtrack ${plugins})
 gtest_discover_tests(scan_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 600)
 
+# `seamtrack weld` end to end on the virtual cell: the multilayer pipe job runs some 20 s, so slow.
+add_executable(weld_tests integration/weld_test.cpp)
+target_include_directories(weld_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(weld_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(weld_tests PRIVATE
+  SEAMTRACK_FIXTURE_PLUGIN_DIR="${FIXTURE_PLUGIN_DIR}"
+  SEAMTRACK_PLUGIN_OUTPUT_DIR="${SEAMTRACK_PLUGIN_OUTPUT_DIR}"
+  SEAMTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SEAMTRACK_PROGRAM="$<TARGET_FILE:seamtrack>")
+add_dependencies(weld_tests seamtrack ${plugins})
+gtest_discover_tests(weld_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 900)
+
 # `seamtrack calibrate` end to end on the virtual cell: half a minute or more per test, so every
 # suite that solves a whole calibration is labelled slow (the quick loop keeps the Solve.* unit tests).
 foreach(suite calibrate calibrate_slow profilometer_cell)

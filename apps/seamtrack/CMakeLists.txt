@@ -35,3 +35,9 @@ target_compile_definitions(seamtrack PRIVATE
   SEAMTRACK_SOURCE_CELLS_DIR="${PROJECT_SOURCE_DIR}/examples/cells"
   SEAMTRACK_INSTALL_CELLS_DIR="${CMAKE_INSTALL_DATADIR}/seamtrack/cells")
 install(TARGETS seamtrack RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
+  add_executable(weld_inspection_tests weld_inspection.cpp weld_inspection_test.cpp)
+  target_link_libraries(weld_inspection_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+  gtest_discover_tests(weld_inspection_tests DISCOVERY_TIMEOUT 60)
+endif()

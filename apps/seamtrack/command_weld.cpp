@@ -38,7 +38,7 @@ Command add_weld_command(CLI::App& app, const GlobalOptions& global) {
   seamtrack weld examples/jobs/weld-pipe.yaml --out weld --json weld.json
   seamtrack weld examples/jobs/weld-pipe.yaml --out weld --resume     (after an interruption)
 Writes OUT/job-state.json (the journal, after every stage and every bead section), weld.html,
-gap-speed.png, fill.png and profiles.png. JSON: layers, beads, fill_error_max_pct (worst
+gap-speed.png, fill.png and profiles-N.png. JSON: layers, beads, fill_error_max_pct (worst
 section, against the target area), max_deviation_mm (the final surface against the target),
 inspection (level, passed, findings), sections, layer_plan; refused and findings when the plan
 cannot be welded (nothing is welded then). Exit code 0 when the inspection passes, 1 otherwise.)");

@@ -73,21 +73,27 @@ Status write_weld_report(const fs::path& out_dir, const json& result, const json
                                           "angle (deg)", {fill_panel, total_panel}, {900, 560});
       !s)
     return s;
-  std::vector<report::Panel> profile_panels;
-  for (std::size_t s = 0; s < profiles.size(); ++s) {
-    const json& p = profiles[s];
-    const auto lateral = p["lateral_mm"].get<std::vector<double>>();
-    profile_panels.push_back(
-        {fmt::format("{:.0f} deg (mm)", sections[s]["angle_deg"].get<double>()),
-         {{"final", lateral, p["height_mm"].get<std::vector<double>>()},
-          {"target", lateral, p["target_mm"].get<std::vector<double>>()}},
-         0});
+  // The final profiles, four sections to a figure (a panel needs some 250 px to be read).
+  std::vector<std::string> profile_files;
+  for (std::size_t first = 0; first < profiles.size(); first += 4) {
+    std::vector<report::Panel> panels;
+    for (std::size_t s = first; s < std::min(first + 4, profiles.size()); ++s) {
+      const json& p = profiles[s];
+      const auto lateral = p["lateral_mm"].get<std::vector<double>>();
+      panels.push_back(
+          {fmt::format("{:.0f} deg: height (mm)", sections[s]["angle_deg"].get<double>()),
+           {{"final", lateral, p["height_mm"].get<std::vector<double>>()},
+            {"target", lateral, p["target_mm"].get<std::vector<double>>()}},
+           0});
+    }
+    const std::string name = fmt::format("profiles-{}.png", first / 4 + 1);
+    if (Status s = report::write_curves_png(
+            out_dir / name, "The final cap above the plate line, against the target",
+            "across the weld (mm)", panels, {900, 40 + 250 * int(panels.size())});
+        !s)
+      return s;
+    profile_files.push_back(name);
   }
-  if (Status s = report::write_curves_png(
-          out_dir / "profiles.png", "Final cap above the plate line, against the target",
-          "across the weld (mm)", profile_panels, {900, int(150 * profile_panels.size()) + 80});
-      !s)
-    return s;
 
   const json& inspection = result["inspection"];
   std::string html = fmt::format(
@@ -128,8 +134,10 @@ Status write_weld_report(const fs::path& out_dir, const json& result, const json
         f["passed"].get<bool>() ? "" : " class=\"fail\"", f["section"].get<int>(),
         escape(f["imperfection"].get<std::string>()), f["measured_mm"].get<double>(),
         f["limit_mm"].get<double>(), f["passed"].get<bool>() ? "ok" : "FAILED");
+  html += "</table>";
+  for (const std::string& f : profile_files)
+    html += fmt::format("<p><img src=\"{}\" width=\"900\"></p>", f);
   html +=
-      "</table><p><img src=\"profiles.png\" width=\"900\"></p>"
       "<p>The job's state, stage by stage: <a href=\"job-state.json\">job-state.json</a>.</p>"
       "</body></html>\n";
   return write_file_atomically(out_dir / "weld.html", html);

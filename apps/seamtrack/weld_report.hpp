@@ -1,6 +1,6 @@
 // The weld job's report: weld.html with three figures (gap and travel speed around the
 // circumference, the fill of each layer per section, the final profile against the target at each
-// section) and the JSON summary's numbers in tables.
+// section, four to a figure) and the JSON summary's numbers in tables.
 #pragma once
 
 #include <filesystem>

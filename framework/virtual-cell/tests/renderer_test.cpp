@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "line_extraction.hpp"
+#include "seamtrack/world/weld_metal.hpp"
 
 namespace seamtrack::virtual_cell {
 namespace {
@@ -245,6 +246,52 @@ TEST(PerturbedSensor, StaysWithinTheTolerancesAndDependsOnTheSeed) {
   EXPECT_LE(std::abs(a[hand_eye_x_mm]), 2);
   EXPECT_LE(std::abs(a[hand_eye_rz_deg]), 1);
   EXPECT_EQ(a[du_mm], nominal[du_mm]);
+}
+
+}  // namespace
+}  // namespace seamtrack::virtual_cell
+
+namespace seamtrack::virtual_cell {
+namespace {
+
+// The virtual welding process changes the world's scene: the head shows the new one from its next
+// frame on, and every point it sees lies on it (here the groove's bottom rises by the bead).
+TEST(VirtualHead, FollowsTheWorldsSceneWhenItChanges) {
+  View s = view_of("v-groove-pipe", NoiseModel::none());
+  VirtualHead head(s.world, {});
+  const auto measure = [&](double& deepest) {
+    std::vector<ProfilePoint> points;
+    head.profile(s.world->clock().now(), 0, points);
+    const auto scene = s.world->shared_scene();
+    const Pose sensor = head.sensor_in_scene(s.world->clock().now());
+    deepest = 0;
+    double worst = 0;
+    for (const ProfilePoint& p : points) {
+      const Eigen::Vector3d q =
+          sensor * model::sensor_point(s.world->true_sensor().data(), p.u, p.v);
+      deepest = std::max(deepest, 100 - std::hypot(q.y(), q.z()));  // below the outer radius
+      worst = std::max(worst, scene->distance(q));
+    }
+    EXPECT_GT(points.size(), 800u);
+    return worst;
+  };
+  double bare = 0, welded = 0;
+  EXPECT_LT(measure(bare), 0.01);
+  EXPECT_NEAR(bare, 10, 0.1);  // the backing ring at the bottom of the gap
+
+  const auto pipe = world::pipe_of(s.world->shared_scene());
+  ASSERT_TRUE(pipe);
+  world::WeldMetal metal(*pipe);
+  metal.deposit(*pipe, [](double) { return world::BeadAt{0, 40, 30, 0}; });
+  const std::uint64_t generation = s.world->scene_generation();
+  s.world->set_scene(std::make_shared<world::WeldedPipe>(pipe, metal));
+  EXPECT_EQ(s.world->scene_generation(), generation + 1);
+  EXPECT_EQ(s.world->scene().name(), "v-groove-pipe");  // the loaded scene's facts stay
+  // Where the metal meets a bevel the grid's bilinear top rounds the corner by about 0.01 mm.
+  EXPECT_LT(measure(welded), 0.02);
+  // 40 of the 71.8 mm^2 below the outer surface (a 2.5 mm gap): 31.8 mm^2 are left, a layer
+  // 2.8 mm deep under the 12.9 mm wide top (12.9 d - tan 30 d^2 = 31.8).
+  EXPECT_NEAR(welded, 2.8, 0.15);
 }
 
 }  // namespace
