@@ -84,4 +84,4 @@ install(FILES ${PROJECT_BINARY_DIR}/seamtrackConfig.cmake
 file(RELATIVE_PATH SEAMTRACK_PC_TO_PREFIX ${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig ${CMAKE_INSTALL_PREFIX})
 configure_file(cmake/seamtrack.pc.in ${PROJECT_BINARY_DIR}/seamtrack.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/seamtrack.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
-install(DIRECTORY examples/cells DESTINATION ${CMAKE_INSTALL_DATADIR}/seamtrack)
+install(DIRECTORY examples/cells examples/jobs DESTINATION ${CMAKE_INSTALL_DATADIR}/seamtrack)

@@ -211,9 +211,11 @@ TEST(Cli, ConformanceKitNeedsRequiredParameters) {
   EXPECT_TRUE(has(with.out, "conforms"));
 }
 
+// The demo's first steps on one cell (--manifest); the whole story is in weld_tests (slow).
 TEST(Cli, DemoRunsTheVirtualCellAndWritesAReport) {
   const CliRun r = seamtrack(
-      "demo --side 10 --speed 100 --json - && cat seamtrack-demo/summary.json >&2 && "
+      "demo --manifest '" + (kSourceDir / "examples/cells/virtual-cell.yaml").string() +
+      "' --side 10 --speed 100 --json - && cat seamtrack-demo/summary.json >&2 && "
       "grep -o '<circle' seamtrack-demo/path.svg | wc -l >&2 && head -1 seamtrack-demo/poses.csv "
       ">&2");
   ASSERT_EQ(r.code, 0) << r.err;

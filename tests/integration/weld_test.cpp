@@ -161,3 +161,30 @@ TEST_F(Weld, AJobsUnknownKeyIsNamed) {
 }
 
 }  // namespace
+
+namespace {
+
+// `seamtrack demo`, the README's main job: calibrate, validate the lap-seam edge, weld the pipe,
+// all with the Yaskawa link against the emulated controller; one folder whose index links it all.
+TEST_F(Weld, TheDemoTellsTheWholeStory) {
+  const auto r = run_in(dir_, "demo --repeats 1 --out demo --json demo.json");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  const json d = read("demo.json");
+  EXPECT_TRUE(d["calibration"]["accepted"].get<bool>());
+  EXPECT_LT(d["calibration"]["dev_mm"].get<double>(), 0.1);  // the paper's threshold
+  EXPECT_EQ(d["lap_seam"]["poses"].size(), 7u);
+  EXPECT_EQ(d["weld"]["layers"], 5);
+  EXPECT_LE(d["weld"]["fill_error_max_pct"].get<double>(), 3.0);
+  EXPECT_LE(d["weld"]["max_deviation_mm"].get<double>(), 0.5);
+  EXPECT_TRUE(d["weld"]["inspection"]["passed"].get<bool>());
+  const std::string index = slurp(dir_ / "demo" / "index.html");
+  for (const char* link : {"calibration/report/report.html", "lap-seam/lap-seam-validation.png",
+                           "weld/weld.html", "weld/gap-speed.png", "summary.json"}) {
+    EXPECT_TRUE(has(index, link)) << link;
+    EXPECT_TRUE(fs::exists(dir_ / "demo" / link)) << link;
+  }
+  EXPECT_TRUE(has(r.out, "[4/4] writing the report")) << r.out;
+  EXPECT_TRUE(has(r.out, "an HSES controller on 127.0.0.1")) << r.out;
+}
+
+}  // namespace
