@@ -376,7 +376,7 @@ Command add_demo_command(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--out", options->out, "report folder")->capture_default_str()->type_name("DIR");
   cmd->add_option("--repeats", options->repeats, "repeats per pose of the lap-seam validation")
       ->capture_default_str()
-      ->check(CLI::Range(1, 100));
+      ->check(CLI::Range(2, 100));
   cmd->add_option("--manifest", options->manifest,
                   "instead of the story: the first steps on this cell (check, lifecycle, a square "
                   "path, a scan with the datasheet)")

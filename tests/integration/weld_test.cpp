@@ -167,7 +167,7 @@ namespace {
 // `seamtrack demo`, the README's main job: calibrate, validate the lap-seam edge, weld the pipe,
 // all with the Yaskawa link against the emulated controller; one folder whose index links it all.
 TEST_F(Weld, TheDemoTellsTheWholeStory) {
-  const auto r = run_in(dir_, "demo --repeats 1 --out demo --json demo.json");
+  const auto r = run_in(dir_, "demo --repeats 2 --out demo --json demo.json");
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   const json d = read("demo.json");
   EXPECT_TRUE(d["calibration"]["accepted"].get<bool>());
