@@ -223,13 +223,6 @@ int run_cell_demo(const fs::path& manifest, const fs::path& dir, double side_mm,
   return out.finish(result, kSuccess);
 }
 
-std::string html_escape(const std::string& s) {
-  std::string out;
-  for (char c : s)
-    out += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : std::string(1, c);
-  return out;
-}
-
 // The story: calibrate the head on the cone plate, validate the lap-seam edge with that
 // calibration, run the multilayer pipe job with it; the robot is the Yaskawa plugin against the
 // emulated controller throughout. One folder, one index page.
@@ -315,7 +308,7 @@ int run_story(const fs::path& dir, int repeats, const Output& out) {
   for (const json& pose : result["lap_seam"]["poses"])
     poses += fmt::format(
         "<tr><td>{}</td><td>{:+.4f}</td><td>{:+.4f}</td><td>{:.4f}</td><td>{:.4f}</td></tr>",
-        html_escape(pose["name"].get<std::string>()), pose["accuracy_y_mm"].get<double>(),
+        xml_escape(pose["name"].get<std::string>()), pose["accuracy_y_mm"].get<double>(),
         pose["accuracy_z_mm"].get<double>(), pose["repeatability_y_mm"].get<double>(),
         pose["repeatability_z_mm"].get<double>());
   const std::string html = fmt::format(

@@ -1,7 +1,7 @@
 // seamtrack track JOB: a lap-seam weld job (seam_job.hpp): pre-scan and teach, the taught pass,
 // and the weld pass with real-time tracking.
-#include "cell_session.hpp"
 #include "commands.hpp"
+#include "job_command.hpp"
 #include "seam_job.hpp"
 
 namespace seamtrack::cli {
@@ -34,28 +34,16 @@ the virtual cell), tracking (corrections, limited, holding, max_correction_mm, d
 stopped, message).)");
   return [options, &global] {
     Output out(global.json);
-    auto job = read_seam_job(options->job);
-    if (!job) {
-      out.fail(job.error());
-      return out.finish({{"error", job.error().what()}}, exit_code_for(job.error()));
-    }
-    if (!options->calibration.empty()) job->calibration = options->calibration;
-    OpenedCell opened = open_cell(job->cell, out);
-    json result{{"manifest", opened.report}};
-    if (!opened.session) return out.finish(result, opened.exit_code);
-    const std::filesystem::path out_dir = options->out.empty()
-                                              ? std::filesystem::path(job->name)
-                                              : std::filesystem::path(options->out);
-    auto summary = run_seam_job(*opened.session, *job, out_dir, out);
-    if (!summary) {
-      out.fail(summary.error());
-      result["error"] = summary.error().what();
-      return out.finish(result, exit_code_for(summary.error()));
-    }
-    result.update(*summary);
-    const bool stopped =
-        result["tracking"].is_object() && result["tracking"]["stopped"].get<bool>();
-    return out.finish(result, stopped ? kRuntimeFailure : kSuccess);
+    return run_job_command(
+        out, read_seam_job(options->job), options->calibration, options->out,
+        [&](CellSession& session, const SeamJob& job, const std::filesystem::path& dir) {
+          return run_seam_job(session, job, dir, out);
+        },
+        [](const json& result) {
+          const bool stopped =
+              result["tracking"].is_object() && result["tracking"]["stopped"].get<bool>();
+          return stopped ? kRuntimeFailure : kSuccess;
+        });
   };
 }
 

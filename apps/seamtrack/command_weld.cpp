@@ -1,7 +1,7 @@
 // seamtrack weld JOB: an adaptive multilayer welding job (weld_job.hpp): scan all round, plan,
 // weld layer by layer with a re-scan and a re-plan after each, inspect; journaled, resumable.
-#include "cell_session.hpp"
 #include "commands.hpp"
+#include "job_command.hpp"
 #include "weld_job.hpp"
 
 namespace seamtrack::cli {
@@ -44,31 +44,19 @@ inspection (level, passed, findings), sections, layer_plan; refused and findings
 cannot be welded (nothing is welded then). Exit code 0 when the inspection passes, 1 otherwise.)");
   return [options, &global] {
     Output out(global.json);
-    auto job = read_weld_job(options->job);
-    if (!job) {
-      out.fail(job.error());
-      return out.finish({{"error", job.error().what()}}, exit_code_for(job.error()));
-    }
-    if (!options->calibration.empty()) job->calibration = options->calibration;
-    OpenedCell opened = open_cell(job->cell, out);
-    json result{{"manifest", opened.report}};
-    if (!opened.session) return out.finish(result, opened.exit_code);
-    const std::filesystem::path out_dir = options->out.empty()
-                                              ? std::filesystem::path(job->name)
-                                              : std::filesystem::path(options->out);
     WeldRun run;
     run.resume = options->resume;
     run.crash_after_sections = options->crash_after;
-    auto summary = run_weld_job(*opened.session, *job, out_dir, run, out);
-    if (!summary) {
-      out.fail(summary.error());
-      result["error"] = summary.error().what();
-      return out.finish(result, exit_code_for(summary.error()));
-    }
-    result.update(*summary);
-    const bool refused = result.value("refused", false);
-    const bool passed = !refused && result["inspection"]["passed"].get<bool>();
-    return out.finish(result, passed ? kSuccess : kRuntimeFailure);
+    return run_job_command(
+        out, read_weld_job(options->job), options->calibration, options->out,
+        [&](CellSession& session, const WeldJob& job, const std::filesystem::path& dir) {
+          return run_weld_job(session, job, dir, run, out);
+        },
+        [](const json& result) {
+          const bool passed =
+              !result.value("refused", false) && result["inspection"]["passed"].get<bool>();
+          return passed ? kSuccess : kRuntimeFailure;
+        });
   };
 }
 

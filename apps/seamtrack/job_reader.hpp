@@ -19,10 +19,41 @@
 
 namespace seamtrack::cli {
 
+// A job file's YAML map, or why it is none.
+inline Result<YAML::Node> load_job_file(const std::filesystem::path& file) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file.string());
+  } catch (const YAML::Exception& e) {
+    return make_error(ErrorCode::invalid_argument, std::string("not a YAML job: ") + e.what(),
+                      file.string());
+  }
+  if (!root.IsMap())
+    return make_error(ErrorCode::invalid_argument, "a job is a YAML map", file.string());
+  return root;
+}
+
 struct JobReader {
   const std::filesystem::path& file;
   Status status;
 
+  // The keys every job has: `job` (its name; default the file's stem), `cell` (the manifest,
+  // relative to the job file; required) and `calibration` (FILE relative to the job file, nominal
+  // or truth).
+  void common(const YAML::Node& root, std::string& name, std::filesystem::path& cell,
+              std::string& calibration) {
+    const std::filesystem::path dir = file.parent_path();
+    name = root["job"] ? root["job"].as<std::string>() : file.stem().string();
+    if (!root["cell"])
+      fail("cell", "missing: the cell manifest, relative to the job file");
+    else
+      cell = dir / root["cell"].as<std::string>();
+    if (root["calibration"]) {
+      calibration = root["calibration"].as<std::string>();
+      if (calibration != "nominal" && calibration != "truth")
+        calibration = (dir / calibration).string();
+    }
+  }
   void fail(const std::string& key, const std::string& message) {
     if (status)
       status = make_error(ErrorCode::invalid_argument, key + ": " + message, file.string());

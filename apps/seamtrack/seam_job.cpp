@@ -70,15 +70,9 @@ Pose flange_for(const Pose& tcp, const Pose& tool) {
 }  // namespace
 
 Result<SeamJob> read_seam_job(const fs::path& file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::Exception& e) {
-    return make_error(ErrorCode::invalid_argument, std::string("not a YAML job: ") + e.what(),
-                      file.string());
-  }
-  if (!root.IsMap())
-    return make_error(ErrorCode::invalid_argument, "a job is a YAML map", file.string());
+  auto loaded = load_job_file(file);
+  if (!loaded) return loaded.error();
+  const YAML::Node& root = *loaded;
   SeamJob job;
   job.file = file;
   JobReader r{file, {}};
@@ -86,17 +80,7 @@ Result<SeamJob> read_seam_job(const fs::path& file) {
          {"job", "cell", "calibration", "seam", "speed_mm_s", "scan_speed_mm_s", "focus_offset_mm",
           "work_angle_deg", "travel_angle_deg", "run_in_mm", "teach", "tracker", "export",
           "detector", "tool"});
-  const fs::path dir = file.parent_path();
-  job.name = root["job"] ? root["job"].as<std::string>() : file.stem().string();
-  if (!root["cell"])
-    r.fail("cell", "missing: the cell manifest, relative to the job file");
-  else
-    job.cell = dir / root["cell"].as<std::string>();
-  if (root["calibration"]) {
-    job.calibration = root["calibration"].as<std::string>();
-    if (job.calibration != "nominal" && job.calibration != "truth")
-      job.calibration = (dir / job.calibration).string();
-  }
+  r.common(root, job.name, job.cell, job.calibration);
   if (root["detector"]) job.detector = root["detector"].as<std::string>();
   const YAML::Node seam = root["seam"];
   if (!seam) r.fail("seam", "missing: {from: [x, y, z], to: [x, y, z], normal: [x, y, z]}");

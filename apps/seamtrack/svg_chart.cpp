@@ -35,21 +35,6 @@ double tick_step(const Range& r) {
   return 10 * p;
 }
 
-std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '&')
-      out += "&amp;";
-    else
-      out += c;
-  }
-  return out;
-}
-
 std::string panel(const Chart& chart, int x0, int width, int height) {
   constexpr int left = 64, right = 16, top = 32, bottom = 48;
   const int pw = width - left - right, ph = height - top - bottom;
@@ -71,7 +56,7 @@ std::string panel(const Chart& chart, int x0, int width, int height) {
   std::string out = fmt::format(
       "<text x='{}' y='20' font-size='14' font-weight='bold'>{}</text>\n"
       "<rect x='{}' y='{}' width='{}' height='{}' fill='none' stroke='#444'/>\n",
-      x0 + left, escape(chart.title), x0 + left, top, pw, ph);
+      x0 + left, xml_escape(chart.title), x0 + left, top, pw, ph);
   for (int axis = 0; axis < 2; ++axis) {
     const Range& r = axis == 0 ? rx : ry;
     const double step = tick_step(r);
@@ -93,8 +78,8 @@ std::string panel(const Chart& chart, int x0, int width, int height) {
       "<text x='{}' y='{}' font-size='12' text-anchor='middle'>{}</text>\n"
       "<text x='{}' y='{}' font-size='12' text-anchor='middle' transform='rotate(-90 {} "
       "{})'>{}</text>\n",
-      x0 + left + pw / 2, height - 10, escape(chart.x_label), x0 + 16, top + ph / 2, x0 + 16,
-      top + ph / 2, escape(chart.y_label));
+      x0 + left + pw / 2, height - 10, xml_escape(chart.x_label), x0 + 16, top + ph / 2, x0 + 16,
+      top + ph / 2, xml_escape(chart.y_label));
   for (std::size_t i = 0; i < chart.series.size(); ++i) {
     const Series& s = chart.series[i];
     const std::size_t n = std::min(s.x.size(), s.y.size());
@@ -113,7 +98,7 @@ std::string panel(const Chart& chart, int x0, int width, int height) {
     out += fmt::format(
         "\n<rect x='{}' y='{}' width='10' height='10' fill='{}'/>"
         "<text x='{}' y='{}' font-size='11'>{}</text>\n",
-        x0 + left + 8, ly - 9, s.colour, x0 + left + 22, ly, escape(s.label));
+        x0 + left + 8, ly - 9, s.colour, x0 + left + 22, ly, xml_escape(s.label));
   }
   return out;
 }
@@ -128,6 +113,21 @@ std::string render_svg(const std::vector<Chart>& panels, int width, int height) 
   for (std::size_t i = 0; i < panels.size(); ++i)
     out += panel(panels[i], static_cast<int>(i) * width, width, height);
   return out + "</svg>\n";
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else
+      out += c;
+  }
+  return out;
 }
 
 }  // namespace seamtrack::cli

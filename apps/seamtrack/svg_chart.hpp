@@ -19,6 +19,9 @@ struct Chart {
   bool equal_axes = false;  // same scale on both axes (plans, paths)
 };
 
+// Text for an SVG or HTML page: <, > and & as entities.
+std::string xml_escape(const std::string& s);
+
 // Panels side by side, each width x height pixels, with axes, ticks, labels and a legend.
 std::string render_svg(const std::vector<Chart>& panels, int width = 520, int height = 400);
 

@@ -978,32 +978,16 @@ Result<json> WeldRunner::run() {
 }
 
 Result<WeldJob> read_weld_job(const fs::path& file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.string());
-  } catch (const YAML::Exception& e) {
-    return make_error(ErrorCode::invalid_argument, std::string("not a YAML job: ") + e.what(),
-                      file.string());
-  }
-  if (!root.IsMap())
-    return make_error(ErrorCode::invalid_argument, "a job is a YAML map", file.string());
+  auto loaded = load_job_file(file);
+  if (!loaded) return loaded.error();
+  const YAML::Node& root = *loaded;
   WeldJob job;
   job.file = file;
   JobReader r{file, {}};
   r.only(root, "",
          {"job", "cell", "calibration", "pipe", "sections", "layers", "cap", "process", "torch",
           "scan", "variables", "inspection", "virtual_process", "detector", "optimiser"});
-  const fs::path dir = file.parent_path();
-  job.name = root["job"] ? root["job"].as<std::string>() : file.stem().string();
-  if (!root["cell"])
-    r.fail("cell", "missing: the cell manifest, relative to the job file");
-  else
-    job.cell = dir / root["cell"].as<std::string>();
-  if (root["calibration"]) {
-    job.calibration = root["calibration"].as<std::string>();
-    if (job.calibration != "nominal" && job.calibration != "truth")
-      job.calibration = (dir / job.calibration).string();
-  }
+  r.common(root, job.name, job.cell, job.calibration);
   if (root["detector"]) job.detector = root["detector"].as<std::string>();
   if (root["optimiser"]) job.optimiser = root["optimiser"].as<std::string>();
   const YAML::Node pipe = root["pipe"];

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "seamtrack/atomic_file.hpp"
+#include "svg_chart.hpp"
 #include "validation_plot.hpp"
 
 namespace seamtrack::cli {
@@ -10,21 +11,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '&')
-      out += "&amp;";
-    else
-      out += c;
-  }
-  return out;
-}
 
 // Around the circumference, closed: the first section again at 360 deg.
 report::Curve around(const std::string& name, const json& sections, const std::vector<double>& y) {
@@ -104,7 +90,7 @@ Status write_weld_report(const fs::path& out_dir, const json& result, const json
       "<h1>Weld job {0}</h1><p>{1} layers, {2} beads. Fill: worst section {3:.2f} % of its target "
       "area (target 3 %). Largest deviation from the target geometry {4:.3f} mm (tolerance "
       "{5} mm). Inspection at ISO 5817 level {6} ({7}): <b>{8}</b>.</p>",
-      escape(result["job"].get<std::string>()), result["layers"].get<int>(),
+      xml_escape(result["job"].get<std::string>()), result["layers"].get<int>(),
       result["beads"].get<int>(), result["fill_error_max_pct"].get<double>(),
       result["max_deviation_mm"].get<double>(), inspection["tolerance_mm"].get<double>(),
       inspection["level"].get<std::string>(), inspection["edition"].get<std::string>(),
@@ -132,7 +118,7 @@ Status write_weld_report(const fs::path& out_dir, const json& result, const json
         "<tr{}><td>{}</td><td style=\"text-align:left\">{}</td><td>{:.3f}</td>"
         "<td>{:.2f}</td><td>{}</td></tr>",
         f["passed"].get<bool>() ? "" : " class=\"fail\"", f["section"].get<int>(),
-        escape(f["imperfection"].get<std::string>()), f["measured_mm"].get<double>(),
+        xml_escape(f["imperfection"].get<std::string>()), f["measured_mm"].get<double>(),
         f["limit_mm"].get<double>(), f["passed"].get<bool>() ? "ok" : "FAILED");
   html += "</table>";
   for (const std::string& f : profile_files)
