@@ -22,29 +22,23 @@ get_property(plugins GLOBAL PROPERTY SEAMTRACK_PLUGINS)
 add_dependencies(integration_tests seamtrack ${fixtures} ${plugins})
 gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60)
 
-# `seamtrack scan` end to end on the virtual cell: seconds per test, so labelled slow.
-add_executable(scan_tests integration/scan_test.cpp)
-target_include_directories(scan_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(scan_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
-target_compile_definitions(scan_tests PRIVATE
-  SEAMTRACK_FIXTURE_PLUGIN_DIR="${FIXTURE_PLUGIN_DIR}"
-  SEAMTRACK_PLUGIN_OUTPUT_DIR="${SEAMTRACK_PLUGIN_OUTPUT_DIR}"
-  SEAMTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SEAMTRACK_PROGRAM="$<TARGET_FILE:seamtrack>")
-add_dependencies(scan_tests seamtrack ${plugins})
+# `seamtrack scan` and `seamtrack weld` (the multilayer pipe job, some 20 s a run, and the demo) end
+# to end on the virtual cell: seconds to a minute per test, so labelled slow.
+foreach(suite scan weld)
+  add_executable(${suite}_tests integration/${suite}_test.cpp)
+  target_include_directories(${suite}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${suite}_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+  target_compile_definitions(${suite}_tests PRIVATE
+    SEAMTRACK_FIXTURE_PLUGIN_DIR="${FIXTURE_PLUGIN_DIR}"
+    SEAMTRACK_PLUGIN_OUTPUT_DIR="${SEAMTRACK_PLUGIN_OUTPUT_DIR}"
+    SEAMTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SEAMTRACK_PROGRAM="$<TARGET_FILE:seamtrack>")
+  add_dependencies(${suite}_tests seamtrack ${plugins})
+endforeach()
 gtest_discover_tests(scan_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 600)
-
-# `seamtrack weld` end to end on the virtual cell: the multilayer pipe job runs some 20 s, so slow.
-add_executable(weld_tests integration/weld_test.cpp)
-target_include_directories(weld_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(weld_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
-target_compile_definitions(weld_tests PRIVATE
-  SEAMTRACK_FIXTURE_PLUGIN_DIR="${FIXTURE_PLUGIN_DIR}"
-  SEAMTRACK_PLUGIN_OUTPUT_DIR="${SEAMTRACK_PLUGIN_OUTPUT_DIR}"
-  SEAMTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SEAMTRACK_PROGRAM="$<TARGET_FILE:seamtrack>")
-add_dependencies(weld_tests seamtrack ${plugins})
-gtest_discover_tests(weld_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS slow TIMEOUT 900)
+# The demo's emulated controller listens on 127.0.0.1:10040.
+gtest_discover_tests(weld_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS slow TIMEOUT 900 RESOURCE_LOCK hses_port_10040)
 
 # `seamtrack calibrate` end to end on the virtual cell: half a minute or more per test, so every
 # suite that solves a whole calibration is labelled slow (the quick loop keeps the Solve.* unit tests).

@@ -196,9 +196,11 @@ struct Geometry {
   [[nodiscard]] Eigen::Vector3d point(double x, double r, double phi_deg) const {
     return pipe * Eigen::Vector3d(x, r * std::sin(phi_deg * kDeg), r * std::cos(phi_deg * kDeg));
   }
-  // The scan pass of section s: tangent to the outer surface over the groove.
-  [[nodiscard]] world::ScanPass pass(int s, double length, double speed) const {
-    const double phi = angle_of(s) * kDeg;
+  // Pass k of the n that scan section s: tangent to the outer surface at its own middle, over
+  // 1/n of the section's arc plus 1 mm (the passes of all sections cover the circumference).
+  [[nodiscard]] world::ScanPass pass(int s, int k, int n, double speed) const {
+    const double phi = (angle_of(s) + section_deg() * ((k + 0.5) / n - 0.5)) * kDeg;
+    const double length = 2 * std::numbers::pi * radius / (sections * n) + 1.0;
     const Eigen::Vector3d e_r(0, std::sin(phi), std::cos(phi)),
         e_phi(0, std::cos(phi), -std::sin(phi));
     world::ScanPass p;
@@ -439,18 +441,20 @@ Result<std::vector<SectionSurface>> WeldRunner::scan(const std::string& what) {
   const Pose pipe_from_base = geometry_.pipe.inverse();
   std::vector<SectionSurface> sections;
   for (int s = 0; s < job_.sections; ++s) {
-    const world::ScanPass pass = geometry_.pass(s, job_.scan_length_mm, job_.scan_speed_mm_s);
-    const PlannedPass planned =
-        plan_pass(geometry_.pipe * virtual_cell::sensor_pose_on_pass(pass, 0),
-                  geometry_.pipe * virtual_cell::sensor_pose_on_pass(pass, 1), hand_eye,
-                  job_.scan_speed_mm_s);
-    auto scanned = scan_pass(session_, planned);
-    if (!scanned) return scanned.error();
     Scan scan;
     scan.parameters = parameters_;
-    for (ScannedProfile& p : scanned->profiles) {
-      scan.poses.push_back({p.profile.trigger_time, p.flange});
-      scan.profiles.push_back(std::move(p.profile));
+    for (int k = 0; k < job_.scan_passes; ++k) {
+      const world::ScanPass pass = geometry_.pass(s, k, job_.scan_passes, job_.scan_speed_mm_s);
+      const PlannedPass planned =
+          plan_pass(geometry_.pipe * virtual_cell::sensor_pose_on_pass(pass, 0),
+                    geometry_.pipe * virtual_cell::sensor_pose_on_pass(pass, 1), hand_eye,
+                    job_.scan_speed_mm_s);
+      auto scanned = scan_pass(session_, planned);
+      if (!scanned) return scanned.error();
+      for (ScannedProfile& p : scanned->profiles) {
+        scan.poses.push_back({p.profile.trigger_time, p.flange});
+        scan.profiles.push_back(std::move(p.profile));
+      }
     }
     auto detection = detector_->detect(scan);
     if (!detection) return detection.error();
@@ -650,11 +654,11 @@ Status WeldRunner::replay() {
 }
 
 double WeldRunner::true_area(std::size_t s) const {
-  const double half = 0.5 * job_.scan_length_mm / geometry_.radius / kDeg;
+  const double half = 0.5 * geometry_.section_deg();  // the whole section, as scanned
   const double centre = geometry_.angle_of(int(s));
   double area = 0;
   int n = 0;
-  for (double phi = centre - half; phi <= centre + half; phi += world::WeldMetal::kPhiStepDeg, ++n)
+  for (double phi = centre - half; phi < centre + half; phi += world::WeldMetal::kPhiStepDeg, ++n)
     area += metal_->area_at(*true_pipe_, phi * kDeg);
   return area / std::max(1, n);
 }
@@ -1032,10 +1036,10 @@ Result<WeldJob> read_weld_job(const fs::path& file) {
   }
   if (root["torch"]) r.six(root, "torch", job.torch, true);
   const YAML::Node scan = root["scan"];
-  r.only(scan, "scan.", {"speed_mm_s", "length_mm"});
+  r.only(scan, "scan.", {"speed_mm_s", "passes_per_section"});
   if (scan) {
     r.number(scan, "speed_mm_s", job.scan_speed_mm_s, 0.5, 500, "scan.");
-    r.number(scan, "length_mm", job.scan_length_mm, 2, 200, "scan.");
+    r.integer(scan, "passes_per_section", job.scan_passes, 1, 20, "scan.");
   }
   r.integer(root, "variables", job.first_variable, 0, 127);
   const YAML::Node inspection = root["inspection"];

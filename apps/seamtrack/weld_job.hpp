@@ -2,7 +2,8 @@
 // (docs/welding.md). The job file names the cell, the pipe (its pose in the robot base), the
 // process, the layers and the inspection level. The run, every stage journaled atomically in
 // OUT/job-state.json before the next begins:
-//   1. scan the groove at every section all round and measure it (v-groove detector);
+//   1. scan the groove all round (tangent passes, a few per section, the robot alone: a positioner
+//      is not built yet) and measure it per section (v-groove detector, the plate line);
 //   2. plan the layers (multilayer-fill optimiser); a plan with findings is refused here, before
 //      any welding, naming the sections;
 //   3. per layer, per bead: program the robot link (the bead's torch pose per section into
@@ -42,8 +43,8 @@ struct WeldJob {
   double cap_overhang_mm = 1.0;
   WeldProcess process;
   std::array<double, 6> torch{0, 0, 300, 0, 0, 0};  // the torch TCP in the flange frame
-  double scan_speed_mm_s = 30;
-  double scan_length_mm = 24;  // per section, tangent to the pipe
+  double scan_speed_mm_s = 50;
+  int scan_passes = 3;  // per section, each tangent to the pipe: together the whole circumference
   int first_variable = 40;     // P and R variables from here, one per section
   QualityLevel level = QualityLevel::B;
   double tolerance_mm = 0.5;

@@ -33,7 +33,7 @@ process:                      # MAG, 1.2 mm wire (the planner's rules: docs/weld
   start_shift_deg: 45
 
 torch: [0, 0, 300, 0, 0, 0]   # the torch TCP in the flange frame (X Y Z mm, Rx Ry Rz deg)
-scan: { speed_mm_s: 30, length_mm: 24 }   # per section, tangent to the pipe over the groove
+scan: { speed_mm_s: 50, passes_per_section: 3 }   # tangent to the pipe: the whole circumference
 variables: 40                 # per section: the torch pose to P040-P047, its speed to R040-R047
 
 inspection: { level: B, tolerance_mm: 0.5 }   # ISO 5817 level; the target geometry's tolerance

@@ -19,18 +19,9 @@ using testcli::run_in;
 using testcli::slurp;
 using testpaths::kSourceDir;
 
-class Calibrate : public ::testing::Test {
+class Calibrate : public testcli::ScratchTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("seamtrack-calibrate-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
+  Calibrate() : ScratchTest("calibrate") {}
   // The example manifest with `calibration:` lines replaced.
   fs::path manifest(const std::string& example, const std::string& calibration_lines) {
     std::ifstream in(fs::path(kSourceDir) / "examples/cells" / example);
@@ -68,7 +59,6 @@ class Calibrate : public ::testing::Test {
         j["truth"]["holdout_rms_mm"]["z"].get<double>(), j["reference_points"].get<std::size_t>(),
         j["processing_s"].get<double>());
   }
-  fs::path dir_;
 };
 
 }  // namespace calibrate_test

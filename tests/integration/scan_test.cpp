@@ -16,18 +16,9 @@ using testcli::run_in;
 using testcli::slurp;
 using testpaths::kSourceDir;
 
-class Scan : public ::testing::Test {
+class Scan : public testcli::ScratchTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("seamtrack-scan-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
+  Scan() : ScratchTest("scan") {}
 
   // A virtual cell manifest for `scene` with the given world lines.
   fs::path manifest(const std::string& name, const std::string& world_lines,
@@ -47,8 +38,6 @@ class Scan : public ::testing::Test {
     EXPECT_EQ(r.code, 0) << r.err;
     return json::parse(slurp(dir_ / (out + ".json")), nullptr, false);
   }
-
-  fs::path dir_;
 };
 
 TEST_F(Scan, TrueSensorWithoutNoiseMeasuresTheSmallPlateWithinFiveMicrometres) {

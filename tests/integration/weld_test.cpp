@@ -21,23 +21,13 @@ using testcli::run_in;
 using testcli::slurp;
 using testpaths::kSourceDir;
 
-class Weld : public ::testing::Test {
+class Weld : public testcli::ScratchTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("seamtrack-weld-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
+  Weld() : ScratchTest("weld") {}
   static std::string job(const char* name) {
     return "'" + (kSourceDir / "examples" / "jobs" / name).string() + "'";
   }
   json read(const std::string& file) const { return json::parse(slurp(dir_ / file)); }
-  fs::path dir_;
 };
 
 // The final cross-section of each section (lateral -> height above the plate line).
@@ -140,13 +130,26 @@ TEST_F(Weld, AJobKilledMidLayerResumesToTheSameGeometry) {
   EXPECT_LE(b["fill_error_max_pct"].get<double>(), 3.0);
   const auto pa = final_profiles(a), pb = final_profiles(b);
   ASSERT_EQ(pa.size(), pb.size());
-  double worst = 0;
+  double worst = 0, squares = 0;
+  int n = 0;
   for (std::size_t s = 0; s < pa.size(); ++s)
     for (const auto& [lateral, height] : pa[s])
-      if (auto it = pb[s].find(lateral); it != pb[s].end())
-        worst = std::max(worst, std::abs(height - it->second));
-  std::printf("resumed against uninterrupted: final profiles within %.3f mm\n", worst);
-  EXPECT_LT(worst, 0.1);
+      if (auto it = pb[s].find(lateral); it != pb[s].end()) {
+        const double d = height - it->second;
+        worst = std::max(worst, std::abs(d));
+        squares += d * d;
+        ++n;
+      }
+  ASSERT_GT(n, 1000);
+  const double rms = std::sqrt(squares / n);
+  std::printf(
+      "resumed against uninterrupted: final profiles within %.3f mm (rms %.3f mm, %d points)\n",
+      worst, rms, n);
+  // Each point is a median over one section's profiles of one scan: two scans of the same surface
+  // differ by about 0.025 mm rms here. The same geometry is the same to that, far inside the
+  // 0.5 mm tolerance.
+  EXPECT_LT(rms, 0.05);
+  EXPECT_LT(worst, 0.15);
 }
 
 // A typo in the job is refused with its key before the cell starts.

@@ -53,9 +53,11 @@ assert "install" in origins, origins
 print("listed:", ", ".join(sorted(names)))
 PY
 
-# 4. The conformance kit, with a recorded log from the installed demo.
-(cd "$work" && "$prefix/bin/seamtrack" demo --side 5 --speed 50 --out demo >/dev/null 2>&1) \
-  || fail "the installed demo failed"
+# 4. The conformance kit, with a recorded log from the installed demo's first steps on the
+#    installed virtual cell (the whole story is tested in weld_tests); the jobs are installed too.
+[ -f "$prefix/share/seamtrack/jobs/weld-pipe.yaml" ] || fail "the example jobs are not installed"
+(cd "$work" && "$prefix/bin/seamtrack" demo --manifest "$prefix/share/seamtrack/cells/virtual-cell.yaml" \
+  --side 5 --speed 50 --out demo >/dev/null 2>&1) || fail "the installed demo failed"
 echo "file: $work/demo/poses.csv" > "$work/params.yaml"
 "$prefix/bin/seamtrack" plugins --check "$plugin" --params "$work/params.yaml" >"$work/check.txt" 2>&1 \
   || { cat "$work/check.txt"; fail "the CMake-built example does not conform"; }
