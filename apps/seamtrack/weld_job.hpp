@@ -45,7 +45,7 @@ struct WeldJob {
   std::array<double, 6> torch{0, 0, 300, 0, 0, 0};  // the torch TCP in the flange frame
   double scan_speed_mm_s = 50;
   int scan_passes = 3;  // per section, each tangent to the pipe: together the whole circumference
-  int first_variable = 40;     // P and R variables from here, one per section
+  int first_variable = 40;  // P and R variables from here, one per section
   QualityLevel level = QualityLevel::B;
   double tolerance_mm = 0.5;
   double scatter_pct = 1.0;  // virtual cell: the process's scatter of the bead area, per section
