@@ -192,10 +192,6 @@ struct Geometry {
   int sections = 8;
   [[nodiscard]] double section_deg() const { return 360.0 / sections; }
   [[nodiscard]] double angle_of(int s) const { return s * section_deg(); }
-  // The base point at (x, r) of the half-plane at phi (degrees).
-  [[nodiscard]] Eigen::Vector3d point(double x, double r, double phi_deg) const {
-    return pipe * Eigen::Vector3d(x, r * std::sin(phi_deg * kDeg), r * std::cos(phi_deg * kDeg));
-  }
   // Pass k of the n that scan section s: tangent to the outer surface at its own middle, over
   // 1/n of the section's arc plus 1 mm (the passes of all sections cover the circumference).
   [[nodiscard]] world::ScanPass pass(int s, int k, int n, double speed) const {
@@ -232,7 +228,7 @@ struct Geometry {
 
 struct Journal {
   std::string job;
-  std::string stage = "started";  // scanned, welding, inspected, done, refused
+  std::string stage = "started";  // then scanned, welding, done; or refused
   std::vector<SectionSurface> initial;
   std::vector<double> target_area_mm2;
   double cap_width_mm = 0;
@@ -622,12 +618,11 @@ Status WeldRunner::weld_piece(const Bead& bead, int piece) {
     const double u = std::fmod(phi_rad / kDeg + 360.0, 360.0) / section;
     const int s0 = int(std::floor(u)) % n, s1 = (s0 + 1) % n, near = int(std::lround(u)) % n;
     const double w = u - std::floor(u);
-    const Eigen::Vector3d aim0 =
-        geometry_.pipe.inverse() * geometry_.point(bead.x_mm[s0], bead.r_mm[s0], 0);
-    const Eigen::Vector3d aim1 =
-        geometry_.pipe.inverse() * geometry_.point(bead.x_mm[s1], bead.r_mm[s1], 0);
-    const Eigen::Vector3d aim = scene_from_pipe * ((1 - w) * aim0 + w * aim1);
-    at.aim_x_mm = aim.x();
+    // Where the torch really aims, in the scene: the job's pipe frame is its belief of the pipe.
+    const double x = (1 - w) * bead.x_mm[s0] + w * bead.x_mm[s1];
+    const double r = (1 - w) * bead.r_mm[s0] + w * bead.r_mm[s1];
+    at.aim_x_mm =
+        (scene_from_pipe * Eigen::Vector3d(x, r * std::sin(phi_rad), r * std::cos(phi_rad))).x();
     at.area_mm2 = fraction * rate * (1 + bead.scatter[near]) / bead.speed_mm_s[near];
     return at;
   };
@@ -704,9 +699,11 @@ std::vector<SectionMeasure> WeldRunner::inspect_sections(
       m.deviation_mm = std::max(m.deviation_mm, std::abs(c.y() - target));
     }
     m.cap_width_mm = toe_hi - toe_lo;
-    for (const Eigen::Vector2d& c : points)
-      if ((c.x() < toe_lo && c.x() > toe_lo - 1.5) || (c.x() > toe_hi && c.x() < toe_hi + 1.5))
-        m.undercut_mm = std::max(m.undercut_mm, -c.y());
+    // Undercut beside the cap's toes (without a cap there are no toes: the underfill says it).
+    if (m.cap_width_mm > 0)
+      for (const Eigen::Vector2d& c : points)
+        if ((c.x() < toe_lo && c.x() > toe_lo - 1.5) || (c.x() > toe_hi && c.x() < toe_hi + 1.5))
+          m.undercut_mm = std::max(m.undercut_mm, -c.y());
     m.misalignment_mm = std::abs(initial.mismatch_mm);
     measures.push_back(m);
   }
@@ -736,6 +733,12 @@ Result<json> WeldRunner::run() {
     if (read->job != job_.name)
       return make_error(ErrorCode::invalid_argument,
                         fmt::format("the journal is of job `{}`, not `{}`", read->job, job_.name),
+                        journal_file.string());
+    if (!read->initial.empty() && int(read->initial.size()) != job_.sections)
+      return make_error(ErrorCode::invalid_argument,
+                        fmt::format("the journal has {} sections, the job {}: it was written by "
+                                    "another version of the job file",
+                                    read->initial.size(), job_.sections),
                         journal_file.string());
     if (read->stage == "refused")
       return make_error(ErrorCode::invalid_state,
