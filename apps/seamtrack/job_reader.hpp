@@ -78,6 +78,15 @@ struct JobReader {
       fail(where + key, "must be a number");
     }
   }
+  void boolean(const YAML::Node& node, const std::string& key, bool& value,
+               const std::string& where = "") {
+    if (!node[key]) return;
+    try {
+      value = node[key].as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(where + key, "must be true or false");
+    }
+  }
   void integer(const YAML::Node& node, const std::string& key, int& value, int lo, int hi,
                const std::string& where = "") {
     double v = value;

@@ -1,5 +1,11 @@
 #include "scanner.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include <fmt/format.h>
+
 #include "seamtrack/pose_buffer.hpp"
 
 namespace seamtrack::cli {
@@ -9,22 +15,67 @@ Duration seconds(double s) {
   return Duration(static_cast<std::int64_t>(s * 1e9));
 }
 
-}  // namespace
+// Axis angles by time, interpolated linearly between samples no further apart than `max_gap`
+// (the PoseBuffer's rule for poses); samples not newer than the last are dropped.
+class AngleSamples {
+ public:
+  void push(const TimedAngle& a) {
+    if (samples_.empty() || a.time > samples_.back().time) samples_.push_back(a);
+  }
+  [[nodiscard]] std::optional<double> at(Timestamp t, Duration max_gap) const {
+    const auto after =
+        std::lower_bound(samples_.begin(), samples_.end(), t,
+                         [](const TimedAngle& a, Timestamp x) { return a.time < x; });
+    if (after == samples_.end() || after == samples_.begin()) {
+      if (after != samples_.end() && after->time == t) return after->angle_deg;
+      return std::nullopt;
+    }
+    const TimedAngle& before = *(after - 1);
+    const Duration span = after->time - before.time;
+    if (span > max_gap) return std::nullopt;
+    const double s = double((t - before.time).count()) / double(span.count());
+    return before.angle_deg + s * (after->angle_deg - before.angle_deg);
+  }
 
-Status wait_until_still(host::RobotLinkInstance& robot, Clock& clock, Duration limit,
-                        const std::function<void()>& each_tick) {
+ private:
+  std::vector<TimedAngle> samples_;
+};
+
+Status require_sensor_and_motion(CellSession& session) {
+  if (!session.cell->sensor())
+    return make_error(ErrorCode::invalid_argument, "the cell has no sensor: add a `sensor:` entry",
+                      session.check.manifest.file.string());
+  host::RobotLinkInstance& robot = session.cell->robot();
+  if (!robot.has_motion())
+    return make_error(ErrorCode::invalid_argument,
+                      "the robot link cannot move (no motion capability)", robot.id());
+  return {};
+}
+
+// Waits (5 ms steps on `clock`) until `moving` says no; past `limit`, calls `stop` and fails.
+Status wait_while(const std::function<Result<bool>()>& moving, const std::function<void()>& stop,
+                  Clock& clock, Duration limit, std::string_view what, const std::string& source,
+                  const std::function<void()>& each_tick = {}) {
   const Timestamp deadline = clock.now() + limit;
   for (;;) {
-    auto moving = robot.is_moving();
-    if (!moving) return moving.error();
-    if (!*moving) return {};
+    auto m = moving();
+    if (!m) return m.error();
+    if (!*m) return {};
     if (clock.now() > deadline) {
-      (void)robot.stop();
-      return make_error(ErrorCode::timeout, "the robot did not arrive in time", robot.id());
+      stop();
+      return make_error(ErrorCode::timeout, fmt::format("{} did not end in time", what), source);
     }
     clock.sleep_for(std::chrono::milliseconds(5));
     if (each_tick) each_tick();
   }
+}
+
+}  // namespace
+
+Status wait_until_still(host::RobotLinkInstance& robot, Clock& clock, Duration limit,
+                        const std::function<void()>& each_tick) {
+  return wait_while([&] { return robot.is_moving(); }, [&] { (void)robot.stop(); }, clock, limit,
+                    "the robot's move", robot.id(), each_tick);
 }
 
 PlannedPass plan_pass(const Pose& sensor_from, const Pose& sensor_to, const Pose& hand_eye,
@@ -40,14 +91,9 @@ PlannedPass plan_pass(const Pose& sensor_from, const Pose& sensor_to, const Pose
 
 Result<PassScan> scan_pass(CellSession& session, const PlannedPass& pass,
                            double approach_speed_mm_s) {
+  if (Status s = require_sensor_and_motion(session); !s) return s.error();
   host::RobotLinkInstance& robot = session.cell->robot();
   host::SensorInstance* sensor = session.cell->sensor();
-  if (!sensor)
-    return make_error(ErrorCode::invalid_argument, "the cell has no sensor: add a `sensor:` entry",
-                      session.check.manifest.file.string());
-  if (!robot.has_motion())
-    return make_error(ErrorCode::invalid_argument,
-                      "the robot link cannot move (no motion capability)", robot.id());
   Clock& clock = *session.clock;
 
   auto here = robot.read_pose();
@@ -106,6 +152,93 @@ Result<PassScan> scan_pass(CellSession& session, const PlannedPass& pass,
       continue;
     }
     scan.profiles.push_back({std::move(p), *flange});
+  }
+  return scan;
+}
+
+Status turn_axis_to(CellSession& session, double angle_deg, double speed_deg_s) {
+  host::RobotLinkInstance& robot = session.cell->robot();
+  auto here = robot.read_axis();
+  if (!here) return here.error();
+  if (Status s = robot.move_axis(angle_deg, speed_deg_s); !s) return s;
+  return wait_while([&] { return robot.axis_moving(); }, [&] { (void)robot.stop_axis(); },
+                    *session.clock,
+                    seconds(2 * std::abs(angle_deg - here->angle_deg) / speed_deg_s + 5),
+                    "the positioner's move", robot.id());
+}
+
+Result<TurnScan> scan_turn(CellSession& session, const PlannedTurn& turn,
+                           double approach_speed_mm_s, double approach_speed_deg_s) {
+  if (Status s = require_sensor_and_motion(session); !s) return s.error();
+  host::RobotLinkInstance& robot = session.cell->robot();
+  host::SensorInstance& sensor = *session.cell->sensor();
+  if (!robot.has_positioner())
+    return make_error(ErrorCode::invalid_argument,
+                      "the robot link has no positioner (capability seamtrack.positioner.v1)",
+                      robot.id());
+  Clock& clock = *session.clock;
+
+  // The arm to its still pose, then the axis to the start of the turn: one move at a time, as
+  // a controller may refuse a move of one group while the other moves.
+  auto here = robot.read_pose();
+  if (!here) return here.error();
+  const double approach_mm = translation_distance_mm(here->pose, turn.flange);
+  if (Status s = robot.move_linear(turn.flange, approach_speed_mm_s); !s) return s.error();
+  if (Status s = wait_until_still(robot, clock, seconds(2 * approach_mm / approach_speed_mm_s + 5));
+      !s)
+    return s.error();
+  if (Status s = turn_axis_to(session, turn.from_deg, approach_speed_deg_s); !s) return s.error();
+
+  PoseBufferOptions buffer_options;
+  buffer_options.capacity = 1 << 20;
+  PoseBuffer poses(buffer_options);
+  AngleSamples angles;
+  std::vector<Profile> profiles;
+  auto sample = [&]() -> Status {
+    auto pose = robot.read_pose();
+    if (!pose) return pose.error();
+    (void)poses.push(*pose);  // a sample not newer than the last is dropped, never reordered
+    auto angle = robot.read_axis();
+    if (!angle) return angle.error();
+    angles.push(*angle);
+    return {};
+  };
+  for (int i = 0; i < 2; ++i) {
+    if (Status s = sample(); !s) return s.error();
+    clock.sleep_for(std::chrono::milliseconds(20));
+  }
+  if (Status s = robot.move_axis(turn.to_deg, turn.speed_deg_s); !s) return s.error();
+  const Timestamp deadline =
+      clock.now() + seconds(2 * std::abs(turn.to_deg - turn.from_deg) / turn.speed_deg_s + 5);
+  for (;;) {
+    auto profile = sensor.next_profile(std::chrono::seconds(1));
+    if (!profile) return profile.error();
+    profiles.push_back(std::move(*profile));
+    if (Status s = sample(); !s) return s.error();
+    auto moving = robot.axis_moving();
+    if (!moving) return moving.error();
+    if (!*moving) break;
+    if (clock.now() > deadline) {
+      (void)robot.stop_axis();
+      return make_error(ErrorCode::timeout, "the positioner's turn did not end in time",
+                        robot.id());
+    }
+  }
+  clock.sleep_for(std::chrono::milliseconds(20));
+  if (Status s = sample(); !s) return s.error();
+
+  TurnScan scan;
+  scan.profiles.reserve(profiles.size());
+  for (Profile& p : profiles) {
+    auto flange = poses.pose_at(p.trigger_time);
+    // The angles are on the robot's clock, as the poses: the same offset applies.
+    auto angle = angles.at(p.trigger_time - buffer_options.time_offset, buffer_options.max_gap);
+    if (!flange || !angle) {
+      ++scan.unresolved;
+      continue;
+    }
+    scan.profiles.push_back({std::move(p), *flange});
+    scan.axis_deg.push_back(*angle);
   }
   return scan;
 }

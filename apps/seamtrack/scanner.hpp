@@ -44,4 +44,28 @@ struct PassScan {
 Result<PassScan> scan_pass(CellSession& session, const PlannedPass& pass,
                            double approach_speed_mm_s = 150.0);
 
+// A scan by the positioner: the arm holds the flange still while the positioner axis turns from
+// `from_deg` to `to_deg` at `speed_deg_s` under the sensor.
+struct PlannedTurn {
+  Pose flange = Pose::Identity();  // base frame
+  double from_deg = 0, to_deg = 360, speed_deg_s = 30;
+};
+
+struct TurnScan {
+  std::vector<ScannedProfile> profiles;
+  std::vector<double> axis_deg;  // per profile: the axis angle at its trigger time
+  std::size_t unresolved = 0;    // profiles dropped: no pose or no angle at their trigger time
+};
+
+// Approaches: the arm to the flange pose at `approach_speed_mm_s`, then the axis to `from_deg`
+// at `approach_speed_deg_s`; then turns, reading a profile, a pose and an axis angle
+// at a time. Each profile gets its flange pose and axis angle interpolated at its trigger time
+// (poses through a PoseBuffer, angles linearly between their samples). Needs a sensor and a
+// robot link with the motion and positioner capabilities.
+Result<TurnScan> scan_turn(CellSession& session, const PlannedTurn& turn,
+                           double approach_speed_mm_s = 150.0, double approach_speed_deg_s = 60.0);
+
+// Moves the positioner axis to `angle_deg` and waits until it stands still.
+Status turn_axis_to(CellSession& session, double angle_deg, double speed_deg_s);
+
 }  // namespace seamtrack::cli

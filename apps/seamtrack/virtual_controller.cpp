@@ -73,6 +73,34 @@ class VirtualController::Arm final : public yaskawa::EmulatedArm, public virtual
   std::mt19937_64 jitter_rng_;
 };
 
+// The station S1 as the simulated robot's positioner models it, publishing its true angle.
+class VirtualController::Station final : public virtual_cell::PositionerTruth {
+ public:
+  static Result<std::unique_ptr<Station>> create(virtual_cell::World& world) {
+    sim::SimulatedAxisOptions o;
+    o.repeatability_deg = world.noise().robot_report_deg;
+    o.seed = world.stream_seed("positioner");
+    auto axis = yaskawa::StandaloneStation::create(o, world.clock());
+    if (!axis) return std::move(axis).error();
+    return std::unique_ptr<Station>(new Station(world, std::move(axis).value()));
+  }
+  ~Station() override { world_.detach_positioner(this); }
+
+  yaskawa::EmulatedStation& axis() { return *axis_; }
+  [[nodiscard]] std::optional<double> true_axis_deg_at(Timestamp t) const override {
+    return axis_->true_deg_at(t);
+  }
+
+ private:
+  Station(virtual_cell::World& world, std::unique_ptr<yaskawa::StandaloneStation> axis)
+      : world_(world), axis_(std::move(axis)) {
+    world_.attach_positioner(this);
+  }
+
+  virtual_cell::World& world_;
+  std::unique_ptr<yaskawa::StandaloneStation> axis_;
+};
+
 Result<std::unique_ptr<VirtualController>> VirtualController::start(
     virtual_cell::World& world, const virtual_cell::WorldConfig::Controller& config) {
   std::unique_ptr<VirtualController> c(new VirtualController());
@@ -82,7 +110,15 @@ Result<std::unique_ptr<VirtualController>> VirtualController::start(
   options.reply_delay_min_ms = options.reply_delay_max_ms = config.reply_delay_ms;
   options.packet_loss = config.packet_loss;
   options.seed = world.stream_seed("controller");
-  auto emulator = yaskawa::ControllerEmulator::start(options, *c->arm_);
+  if (config.positioner) {
+    auto station = Station::create(world);
+    if (!station) return std::move(station).error();
+    c->station_ = std::move(station).value();
+    options.station_pulses_per_deg = config.station_pulses_per_deg;
+    options.station_full_speed_deg_s = sim::SimulatedAxisOptions{}.max_speed_deg_s;
+  }
+  auto emulator = yaskawa::ControllerEmulator::start(options, *c->arm_, {},
+                                                     c->station_ ? &c->station_->axis() : nullptr);
   if (!emulator) return std::move(emulator).error();
   c->emulator_ = std::move(emulator).value();
   return c;
@@ -91,6 +127,7 @@ Result<std::unique_ptr<VirtualController>> VirtualController::start(
 VirtualController::~VirtualController() {
   if (emulator_) emulator_->stop();
   emulator_.reset();
+  station_.reset();
   arm_.reset();
 }
 

@@ -1,7 +1,8 @@
 // The virtual cell's robot controller, for a world with `controller:` (docs/yaskawa.md): the
 // world's arm (a simulated arm on the world's clock, with the world's noise, publishing its true
 // flange pose for the simulated profilometer) driven by the HSES controller emulator on the
-// loopback. A real robot-link plugin (yaskawa-hses) then runs the virtual cell over UDP.
+// loopback. A real robot-link plugin (yaskawa-hses) then runs the virtual cell over UDP. With
+// `positioner: true` the controller also has a station S1 that turns the world's scene.
 #pragma once
 
 #include <memory>
@@ -24,8 +25,10 @@ class VirtualController {
 
  private:
   class Arm;
+  class Station;
   VirtualController() = default;
   std::unique_ptr<Arm> arm_;
+  std::unique_ptr<Station> station_;
   std::unique_ptr<yaskawa::ControllerEmulator> emulator_;
 };
 

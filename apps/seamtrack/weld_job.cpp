@@ -195,8 +195,12 @@ struct Geometry {
   // Pass k of the n that scan section s: tangent to the outer surface at its own middle, over
   // 1/n of the section's arc plus 1 mm (the passes of all sections cover the circumference).
   [[nodiscard]] world::ScanPass pass(int s, int k, int n, double speed) const {
-    const double phi = (angle_of(s) + section_deg() * ((k + 0.5) / n - 0.5)) * kDeg;
-    const double length = 2 * std::numbers::pi * radius / (sections * n) + 1.0;
+    return pass_at(angle_of(s) + section_deg() * ((k + 0.5) / n - 0.5),
+                   2 * std::numbers::pi * radius / (sections * n) + 1.0, speed);
+  }
+  // A pass of `length` tangent to the outer surface at phi_deg, towards increasing phi.
+  [[nodiscard]] world::ScanPass pass_at(double phi_deg, double length, double speed) const {
+    const double phi = phi_deg * kDeg;
     const Eigen::Vector3d e_r(0, std::sin(phi), std::cos(phi)),
         e_phi(0, std::cos(phi), -std::sin(phi));
     world::ScanPass p;
@@ -358,6 +362,14 @@ class WeldRunner {
   // Every section scanned and measured. The plate line's corners at the x of the first scan's
   // corners once there is one (the detector's, of this scan, before).
   Result<std::vector<SectionSurface>> scan(const std::string& what);
+  // Each section's profiles with their flange poses: by the robot alone (tangent passes), or by
+  // one turn of the positioner under the still head.
+  Result<std::vector<Scan>> acquire_by_robot();
+  Result<std::vector<Scan>> acquire_by_positioner();
+  [[nodiscard]] bool uses_positioner() const {
+    return job_.scan_with_positioner && session_.cell->robot().has_positioner();
+  }
+  Result<SectionSurface> measure_section(int s, const Scan& scan) const;
   Result<LayerPlanProblem> plan(const std::vector<SectionSurface>& sections, int layers_done);
   Bead bead_from_plan(const PlannedBead& planned, const PlannedLayer& layer,
                       const LayerPlanProblem& problem,
@@ -430,14 +442,11 @@ Status WeldRunner::prepare() {
   return {};
 }
 
-Result<std::vector<SectionSurface>> WeldRunner::scan(const std::string& what) {
-  const auto started = std::chrono::steady_clock::now();
+Result<std::vector<Scan>> WeldRunner::acquire_by_robot() {
   const Pose hand_eye = model::hand_eye_pose(parameters_);
-  const model::Triangulator tri(parameters_);
-  const Pose pipe_from_base = geometry_.pipe.inverse();
-  std::vector<SectionSurface> sections;
+  std::vector<Scan> scans;
   for (int s = 0; s < job_.sections; ++s) {
-    Scan scan;
+    Scan& scan = scans.emplace_back();
     scan.parameters = parameters_;
     for (int k = 0; k < job_.scan_passes; ++k) {
       const world::ScanPass pass = geometry_.pass(s, k, job_.scan_passes, job_.scan_speed_mm_s);
@@ -452,68 +461,126 @@ Result<std::vector<SectionSurface>> WeldRunner::scan(const std::string& what) {
         scan.profiles.push_back(std::move(p.profile));
       }
     }
-    auto detection = detector_->detect(scan);
-    if (!detection) return detection.error();
-    SectionSurface section;
-    section.index = s;
-    section.angle_deg = geometry_.angle_of(s);
-    section.length_mm = 2 * std::numbers::pi * geometry_.radius / job_.sections;
-    section.profiles = int(scan.profiles.size());
-    std::vector<std::vector<double>> bins(kBins);
-    const auto to_pipe = [&](const Pose& flange, const Eigen::Vector3d& sensor) {
-      const Eigen::Vector3d q = pipe_from_base * tri.base_point(flange, sensor);
-      return Eigen::Vector2d(q.x(), std::hypot(q.y(), q.z()));
-    };
-    for (std::size_t k = 0; k < scan.profiles.size(); ++k)
-      for (const ProfilePoint& pt : scan.profiles[k].points) {
-        const Eigen::Vector3d sp = tri.sensor_point(pt.u, pt.v);
-        if (!sp.allFinite()) continue;
-        const Eigen::Vector2d q = to_pipe(scan.poses[k].pose, sp);
-        const int bin = int(std::lround((q.x() - kBinX0) / kBinDx));
-        if (bin >= 0 && bin < kBins) bins[bin].push_back(q.y());
-      }
-    for (int k = 0; k < kBins; ++k) section.r[k] = median(bins[k]);
-    bridge(section.r);
-    std::vector<double> lx, lr, rx, rr, gap, width, mismatch, confidence;
-    for (const Feature& f : detection->features) {
-      if (f.type != "v-groove") continue;
-      const Pose& flange = scan.poses[f.profile_index].pose;
-      const Eigen::Vector2d l =
-          to_pipe(flange, {0, measure(f, "top_left_y_mm"), measure(f, "top_left_z_mm")});
-      const Eigen::Vector2d r =
-          to_pipe(flange, {0, measure(f, "top_right_y_mm"), measure(f, "top_right_z_mm")});
-      // The sensor's y runs along the pipe's x either way round: left is the smaller x.
-      const bool flipped = l.x() > r.x();
-      lx.push_back(flipped ? r.x() : l.x());
-      lr.push_back(flipped ? r.y() : l.y());
-      rx.push_back(flipped ? l.x() : r.x());
-      rr.push_back(flipped ? l.y() : r.y());
-      gap.push_back(measure(f, "root_gap_mm"));
-      width.push_back(measure(f, "width_mm"));
-      mismatch.push_back((flipped ? -1 : 1) * measure(f, "mismatch_mm"));
-      confidence.push_back(f.confidence);
-    }
-    section.grooves = int(lx.size());
-    section.groove = section.grooves > 0 && 2 * section.grooves >= section.profiles;
-    if (section.grooves > 0) {
-      section.top_left = {median(lx), median(lr)};
-      section.top_right = {median(rx), median(rr)};
-      section.root_gap_mm = median(gap);
-      section.width_mm = median(width);
-      section.mismatch_mm = median(mismatch);
-      section.confidence = median(confidence);
-    }
-    if (s < int(journal_.initial.size()))
-      section.fit_plate_line(journal_.initial[s].top_left.x(), journal_.initial[s].top_right.x(),
-                             0.5 * journal_.cap_width_mm + 1.0);
-    else if (section.grooves > 0)
-      section.fit_plate_line(section.top_left.x(), section.top_right.x());
-    sections.push_back(std::move(section));
+  }
+  return scans;
+}
+
+// The head stands over the groove at the top (phi = 0 in the pipe frame at axis 0). Turning the
+// axis to a brings the pipe's phi = a under it, so a turn from -half a section (less a run-in)
+// to 360 less half a section (plus the run-in) passes every section under the head once, and a
+// profile belongs to the section its axis angle is in. Its points are in the pipe frame turned by
+// that angle; the (x, r) half-plane the sections are measured in is the same in every turn of
+// it, so only the section needs the angle. The axis ends at a whole turn (the pipe frame of the
+// job again), ready to weld.
+Result<std::vector<Scan>> WeldRunner::acquire_by_positioner() {
+  host::RobotLinkInstance& robot = session_.cell->robot();
+  auto now = robot.read_axis();
+  if (!now) return now.error();
+  const double zero = 360.0 * std::round(now->angle_deg / 360.0);
+  const double half = geometry_.section_deg() / 2;
+  const double run_in = 2.0 / geometry_.radius / kDeg;  // 2 mm of the circumference
+  PlannedTurn turn;
+  const world::ScanPass top = geometry_.pass_at(0, 1.0, job_.scan_speed_mm_s);
+  turn.flange = geometry_.pipe * virtual_cell::sensor_pose_on_pass(top, 0.5) *
+                model::hand_eye_pose(parameters_).inverse();
+  turn.from_deg = zero - half - run_in;
+  turn.to_deg = zero + 360 - half + run_in;
+  turn.speed_deg_s = job_.scan_speed_mm_s / geometry_.radius / kDeg;
+  auto scanned = scan_turn(session_, turn);
+  if (!scanned) return scanned.error();
+  if (Status s = turn_axis_to(session_, zero + 360, 60); !s) return s.error();
+  std::vector<Scan> scans(job_.sections);
+  for (Scan& scan : scans) scan.parameters = parameters_;
+  for (std::size_t k = 0; k < scanned->profiles.size(); ++k) {
+    const double a = scanned->axis_deg[k] - zero;
+    const int s =
+        ((int(std::floor((a + half) / geometry_.section_deg())) % job_.sections) + job_.sections) %
+        job_.sections;
+    ScannedProfile& p = scanned->profiles[k];
+    scans[s].poses.push_back({p.profile.trigger_time, p.flange});
+    scans[s].profiles.push_back(std::move(p.profile));
+  }
+  return scans;
+}
+
+Result<std::vector<SectionSurface>> WeldRunner::scan(const std::string& what) {
+  const auto started = std::chrono::steady_clock::now();
+  const bool by_positioner = uses_positioner();
+  auto scans = by_positioner ? acquire_by_positioner() : acquire_by_robot();
+  if (!scans) return scans.error();
+  std::vector<SectionSurface> sections;
+  for (int s = 0; s < job_.sections; ++s) {
+    auto section = measure_section(s, (*scans)[s]);
+    if (!section) return section.error();
+    sections.push_back(std::move(*section));
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  out_.say("  {}: {} sections scanned in {:.1f} s", what, sections.size(), seconds);
+  out_.say("  {}: {} sections scanned {} in {:.1f} s", what, sections.size(),
+           by_positioner ? "in one turn of the positioner" : "by the robot", seconds);
   return sections;
+}
+
+Result<SectionSurface> WeldRunner::measure_section(int s, const Scan& scan) const {
+  const model::Triangulator tri(parameters_);
+  const Pose pipe_from_base = geometry_.pipe.inverse();
+  auto detection = detector_->detect(scan);
+  if (!detection) return detection.error();
+  SectionSurface section;
+  section.index = s;
+  section.angle_deg = geometry_.angle_of(s);
+  section.length_mm = 2 * std::numbers::pi * geometry_.radius / job_.sections;
+  section.profiles = int(scan.profiles.size());
+  std::vector<std::vector<double>> bins(kBins);
+  const auto to_pipe = [&](const Pose& flange, const Eigen::Vector3d& sensor) {
+    const Eigen::Vector3d q = pipe_from_base * tri.base_point(flange, sensor);
+    return Eigen::Vector2d(q.x(), std::hypot(q.y(), q.z()));
+  };
+  for (std::size_t k = 0; k < scan.profiles.size(); ++k)
+    for (const ProfilePoint& pt : scan.profiles[k].points) {
+      const Eigen::Vector3d sp = tri.sensor_point(pt.u, pt.v);
+      if (!sp.allFinite()) continue;
+      const Eigen::Vector2d q = to_pipe(scan.poses[k].pose, sp);
+      const int bin = int(std::lround((q.x() - kBinX0) / kBinDx));
+      if (bin >= 0 && bin < kBins) bins[bin].push_back(q.y());
+    }
+  for (int k = 0; k < kBins; ++k) section.r[k] = median(bins[k]);
+  bridge(section.r);
+  std::vector<double> lx, lr, rx, rr, gap, width, mismatch, confidence;
+  for (const Feature& f : detection->features) {
+    if (f.type != "v-groove") continue;
+    const Pose& flange = scan.poses[f.profile_index].pose;
+    const Eigen::Vector2d l =
+        to_pipe(flange, {0, measure(f, "top_left_y_mm"), measure(f, "top_left_z_mm")});
+    const Eigen::Vector2d r =
+        to_pipe(flange, {0, measure(f, "top_right_y_mm"), measure(f, "top_right_z_mm")});
+    // The sensor's y runs along the pipe's x either way round: left is the smaller x.
+    const bool flipped = l.x() > r.x();
+    lx.push_back(flipped ? r.x() : l.x());
+    lr.push_back(flipped ? r.y() : l.y());
+    rx.push_back(flipped ? l.x() : r.x());
+    rr.push_back(flipped ? l.y() : r.y());
+    gap.push_back(measure(f, "root_gap_mm"));
+    width.push_back(measure(f, "width_mm"));
+    mismatch.push_back((flipped ? -1 : 1) * measure(f, "mismatch_mm"));
+    confidence.push_back(f.confidence);
+  }
+  section.grooves = int(lx.size());
+  section.groove = section.grooves > 0 && 2 * section.grooves >= section.profiles;
+  if (section.grooves > 0) {
+    section.top_left = {median(lx), median(lr)};
+    section.top_right = {median(rx), median(rr)};
+    section.root_gap_mm = median(gap);
+    section.width_mm = median(width);
+    section.mismatch_mm = median(mismatch);
+    section.confidence = median(confidence);
+  }
+  if (s < int(journal_.initial.size()))
+    section.fit_plate_line(journal_.initial[s].top_left.x(), journal_.initial[s].top_right.x(),
+                           0.5 * journal_.cap_width_mm + 1.0);
+  else if (section.grooves > 0)
+    section.fit_plate_line(section.top_left.x(), section.top_right.x());
+  return section;
 }
 
 Result<LayerPlanProblem> WeldRunner::plan(const std::vector<SectionSurface>& sections,
@@ -765,7 +832,10 @@ Result<json> WeldRunner::run() {
     out_.say("weld {}: {} sections, {} layers, level {}", job_.name, job_.sections, job_.layers,
              to_string(job_.level));
   }
-  json result{{"job", job_.name}, {"calibration", job_.calibration}, {"resumed", run_.resume}};
+  json result{{"job", job_.name},
+              {"calibration", job_.calibration},
+              {"resumed", run_.resume},
+              {"scanned_by", uses_positioner() ? "positioner" : "robot"}};
 
   // 1. The groove all round, and the plan of everything.
   if (journal_.initial.empty()) {
@@ -1039,10 +1109,11 @@ Result<WeldJob> read_weld_job(const fs::path& file) {
   }
   if (root["torch"]) r.six(root, "torch", job.torch, true);
   const YAML::Node scan = root["scan"];
-  r.only(scan, "scan.", {"speed_mm_s", "passes_per_section"});
+  r.only(scan, "scan.", {"speed_mm_s", "passes_per_section", "positioner"});
   if (scan) {
     r.number(scan, "speed_mm_s", job.scan_speed_mm_s, 0.5, 500, "scan.");
     r.integer(scan, "passes_per_section", job.scan_passes, 1, 20, "scan.");
+    r.boolean(scan, "positioner", job.scan_with_positioner, "scan.");
   }
   r.integer(root, "variables", job.first_variable, 0, 127);
   const YAML::Node inspection = root["inspection"];

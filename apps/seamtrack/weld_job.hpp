@@ -45,6 +45,9 @@ struct WeldJob {
   std::array<double, 6> torch{0, 0, 300, 0, 0, 0};  // the torch TCP in the flange frame
   double scan_speed_mm_s = 50;
   int scan_passes = 3;  // per section, each tangent to the pipe: together the whole circumference
+  // With a positioner on the robot link (and this true), one turn of the pipe under the still
+  // head scans the whole circumference instead; the pipe's axis is the positioner's.
+  bool scan_with_positioner = true;
   int first_variable = 40;  // P and R variables from here, one per section
   QualityLevel level = QualityLevel::B;
   double tolerance_mm = 0.5;

@@ -126,6 +126,14 @@ int main(int argc, char** argv) {
   app.add_option("--acceleration", arm_options.acceleration_mm_s2,
                  "acceleration of the trapezoidal profile, mm/s^2 (0: constant speed)")
       ->capture_default_str();
+  double station_pulses_per_deg = 0;
+  app.add_option("--station", station_pulses_per_deg,
+                 "a station S1 (one rotary axis, a positioner) with this many pulses per degree "
+                 "(default: none)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--station-speed", options.station_full_speed_deg_s,
+                 "the station's speed at 100 %, deg/s")
+      ->capture_default_str();
   app.add_flag("-v,--verbose", verbose, "log every refused request and why");
 
   try {
@@ -164,8 +172,20 @@ int main(int argc, char** argv) {
     std::cerr << "yrc-sim: " << arm.error().what() << "\n";
     return kInvalidInput;
   }
-  auto emulator = ControllerEmulator::start(options, **arm,
-                                            Logger(seamtrack_log_sink{&sink, &StderrSink::write}));
+  std::unique_ptr<StandaloneStation> station;
+  if (station_pulses_per_deg > 0) {
+    options.station_pulses_per_deg = station_pulses_per_deg;
+    auto created = StandaloneStation::create(
+        sim::SimulatedAxisOptions{.max_speed_deg_s = options.station_full_speed_deg_s},
+        system_clock());
+    if (!created) {
+      std::cerr << "yrc-sim: " << created.error().what() << "\n";
+      return kInvalidInput;
+    }
+    station = std::move(created).value();
+  }
+  auto emulator = ControllerEmulator::start(
+      options, **arm, Logger(seamtrack_log_sink{&sink, &StderrSink::write}), station.get());
   if (!emulator) {
     std::cerr << "yrc-sim: " << emulator.error().what() << "\n";
     return kFailure;
@@ -178,11 +198,13 @@ int main(int argc, char** argv) {
         fmt::format("{}{} ({} s)", job_names.empty() ? "" : ", ", job.name, job.duration_s);
   std::cerr << fmt::format(
                    "yrc-sim: HSES on {}; {}, remote {}, servo {}; replies after {}-{} ms, loss {}, "
-                   "busy {}; jobs: {}; Ctrl-C to stop",
+                   "busy {}; jobs: {}{}; Ctrl-C to stop",
                    bound.text(), teach ? "teach" : "play", no_remote ? "off" : "on",
                    servo_off ? "off" : "on", options.reply_delay_min_ms, options.reply_delay_max_ms,
                    options.packet_loss, options.busy_fraction,
-                   job_names.empty() ? "none" : job_names)
+                   job_names.empty() ? "none" : job_names,
+                   station ? fmt::format("; station S1 at {} pulses/deg", station_pulses_per_deg)
+                           : "")
             << std::endl;
 
   int signal = 0;

@@ -33,7 +33,9 @@ process:                      # MAG, 1.2 mm wire (the planner's rules: docs/weld
   start_shift_deg: 45
 
 torch: [0, 0, 300, 0, 0, 0]   # the torch TCP in the flange frame (X Y Z mm, Rx Ry Rz deg)
-scan: { speed_mm_s: 50, passes_per_section: 3 }   # tangent to the pipe: the whole circumference
+# The whole circumference: with the cell's positioner, one turn of the pipe under the still head;
+# without one (or with positioner: false), passes_per_section tangent passes of the robot.
+scan: { speed_mm_s: 50, passes_per_section: 3, positioner: true }
 variables: 40                 # per section: the torch pose to P040-P047, its speed to R040-R047
 
 inspection: { level: B, tolerance_mm: 0.5 }   # ISO 5817 level; the target geometry's tolerance

@@ -1,7 +1,8 @@
 // simulated-robot: the in-process robot link of the virtual cell (motion model in simulated_arm).
 // In a cell with a `world:` section it runs on the world's simulated clock, takes its noise from
 // the world's noise model and publishes its true flange pose for the simulated profilometer.
-// Capabilities: motion, and path correction (an offset of the programmed path, for the tracker).
+// Capabilities: motion, path correction (an offset of the programmed path, for the tracker) and,
+// with `positioner: true`, one positioner axis that turns the world's scene about its X axis.
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -10,12 +11,15 @@
 #include "seamtrack/sdk.hpp"
 #include "seamtrack/virtual/world.hpp"
 #include "simulated_arm.hpp"
+#include "simulated_axis.hpp"
 
 namespace {
 
 using namespace seamtrack;
 using sim::SimulatedArm;
 using sim::SimulatedArmOptions;
+using sim::SimulatedAxis;
+using sim::SimulatedAxisOptions;
 
 constexpr SimulatedArmOptions kDefaults{};
 
@@ -39,12 +43,20 @@ constexpr ParamSpec kParams[] = {
                   "larger one is refused"),
     param::number("interpolation_cycle_ms", "ms", kDefaults.interpolation_cycle_ms, {0.0, 100.0},
                   "path correction: an offset takes effect this long after its command"),
+    param::boolean(
+        "positioner", false,
+        "a positioner axis beside the arm (a pipe rotator): it turns the virtual cell's "
+        "scene about the scene's X axis; the link then offers the positioner capability"),
+    param::number("positioner_max_speed_deg_s", "deg/s", SimulatedAxisOptions{}.max_speed_deg_s,
+                  {0.1, 720.0}, "positioner: the fastest axis move"),
 };
 
 class SimulatedRobot final : public RobotLink,
                              public Motion,
                              public PathCorrection,
-                             public virtual_cell::ArmTruth {
+                             public Positioner,
+                             public virtual_cell::ArmTruth,
+                             public virtual_cell::PositionerTruth {
  public:
   ~SimulatedRobot() override { detach(); }
 
@@ -57,9 +69,15 @@ class SimulatedRobot final : public RobotLink,
     auto seed = params.get_integer("seed");
     auto max_offset = params.get_number("max_path_offset_mm");
     auto cycle = params.get_number("interpolation_cycle_ms");
-    if (Status s = first_error(home, speed, rotation, sigma_mm, sigma_deg, seed, max_offset, cycle);
+    auto positioner = params.get_bool("positioner");
+    auto axis_speed = params.get_number("positioner_max_speed_deg_s");
+    if (Status s = first_error(home, speed, rotation, sigma_mm, sigma_deg, seed, max_offset, cycle,
+                               positioner, axis_speed);
         !s)
       return s;
+    SimulatedAxisOptions axis;
+    axis.max_speed_deg_s = *axis_speed;
+    axis.repeatability_deg = *sigma_deg;
     SimulatedArmOptions options;
     std::copy_n(home->begin(), options.home.size(), options.home.begin());
     options.max_speed_mm_s = *speed;
@@ -81,6 +99,8 @@ class SimulatedRobot final : public RobotLink,
       options.pose_error_mm = noise.robot_pose_mm;
       options.pose_error_deg = noise.robot_pose_deg;
       options.seed = world_->stream_seed("robot");
+      axis.repeatability_deg = noise.robot_report_deg;
+      axis.seed = world_->stream_seed("positioner");
       clock_ = &world_->clock();
       time_offset_ = Duration(std::llround(noise.time_offset_ms * 1e6));
       jitter_ms_ = noise.time_jitter_ms;
@@ -90,34 +110,41 @@ class SimulatedRobot final : public RobotLink,
           world_->config().noise_name);
     }
     if (Status s = options.validate(); !s) return s;
+    if (Status s = axis.validate(); !s) return s;
     {
       std::lock_guard lock(mutex_);
       arm_.emplace(options, clock_->now());
+      axis_.reset();
+      if (*positioner) axis_.emplace(axis, clock_->now());
       offset_ = {};
       jitter_rng_.seed(options.seed ^ 0x7133e5ULL);
     }
     if (world_) world_->attach_arm(this);
-    log().info("at home [{}], at most {} mm/s{}", fmt::join(options.home, ", "),
-               options.max_speed_mm_s, world_ ? ", on the virtual cell's clock" : "");
+    if (world_ && *positioner) world_->attach_positioner(this);
+    log().info(
+        "at home [{}], at most {} mm/s{}{}", fmt::join(options.home, ", "), options.max_speed_mm_s,
+        *positioner
+            ? fmt::format(", a positioner axis at 0 deg (at most {} deg/s)", axis.max_speed_deg_s)
+            : "",
+        world_ ? ", on the virtual cell's clock" : "");
     return {};
   }
-  Status on_deactivate() override { return stop(); }
+  Status on_deactivate() override {
+    if (axis_) (void)stop_axis();
+    return stop();
+  }
   Status on_cleanup() override {
     detach();
     std::lock_guard lock(mutex_);
     arm_.reset();
+    axis_.reset();
     return {};
   }
 
-  // The controller's clock runs time_offset_ ahead of the camera's, and each stamp jitters.
   Result<TimedPose> read_pose() override {
     std::lock_guard lock(mutex_);
     const Timestamp now = clock_->now();
-    Duration stamp = time_offset_;
-    if (jitter_ms_ > 0)
-      stamp += Duration(
-          std::llround(std::normal_distribution<double>(0, jitter_ms_ * 1e6)(jitter_rng_)));
-    return TimedPose{now + stamp, arm_->measured_at(now)};
+    return TimedPose{stamped(now), arm_->measured_at(now)};
   }
   Status move_linear(const Pose& target, double speed_mm_s) override {
     std::lock_guard lock(mutex_);
@@ -152,19 +179,56 @@ class SimulatedRobot final : public RobotLink,
     if (!arm_) return std::nullopt;
     return arm_->true_at(t);
   }
+
+  Status move_axis(double angle_deg, double speed_deg_s) override {
+    std::lock_guard lock(mutex_);
+    return axis_->move(angle_deg, speed_deg_s, clock_->now());
+  }
+  Result<TimedAngle> read_axis() override {
+    std::lock_guard lock(mutex_);
+    const Timestamp now = clock_->now();
+    return TimedAngle{stamped(now), axis_->measured_at(now)};
+  }
+  Result<bool> axis_moving() override {
+    std::lock_guard lock(mutex_);
+    return axis_->is_moving(clock_->now());
+  }
+  Status stop_axis() override {
+    std::lock_guard lock(mutex_);
+    axis_->stop(clock_->now());
+    return {};
+  }
+  [[nodiscard]] std::optional<double> true_axis_deg_at(Timestamp t) const override {
+    std::lock_guard lock(mutex_);
+    if (!axis_) return std::nullopt;
+    return axis_->true_at(t);
+  }
+
   void* query_capability(std::string_view id) noexcept override {
-    return provide_capabilities<Motion, PathCorrection>(this, id);
+    if (id == Positioner::capability_id && !axis_) return nullptr;
+    return provide_capabilities<Motion, PathCorrection, Positioner>(this, id);
   }
 
  private:
+  // The controller's clock runs time_offset_ ahead of the camera's, and each stamp jitters.
+  // Called with mutex_ held.
+  Timestamp stamped(Timestamp now) {
+    Duration stamp = time_offset_;
+    if (jitter_ms_ > 0)
+      stamp += Duration(
+          std::llround(std::normal_distribution<double>(0, jitter_ms_ * 1e6)(jitter_rng_)));
+    return now + stamp;
+  }
   void detach() {
+    if (world_) world_->detach_positioner(this);
     if (world_) world_->detach_arm(this);
     world_.reset();
     clock_ = &system_clock();  // the world's clock goes with the world
   }
 
   mutable std::mutex mutex_;
-  std::optional<SimulatedArm> arm_;  // exists from configure to cleanup, as the lifecycle ensures
+  std::optional<SimulatedArm> arm_;    // exists from configure to cleanup, as the lifecycle ensures
+  std::optional<SimulatedAxis> axis_;  // with `positioner: true`, as long as arm_
   std::shared_ptr<virtual_cell::World> world_;
   Clock* clock_ = &system_clock();
   Duration time_offset_{0};
@@ -176,6 +240,8 @@ class SimulatedRobot final : public RobotLink,
 
 }  // namespace
 
-SEAMTRACK_PLUGIN(SimulatedRobot, "simulated-robot", "0.1.0", "seamtrack",
-                 "in-process robot for the virtual cell: linear moves, repeatability noise",
-                 kParams)
+SEAMTRACK_PLUGIN(
+    SimulatedRobot, "simulated-robot", "0.1.0", "seamtrack",
+    "in-process robot for the virtual cell: linear moves, repeatability noise, an optional "
+    "positioner axis",
+    kParams)

@@ -39,7 +39,7 @@ std::string EmulatorCounters::report() const {
 }
 
 Result<std::unique_ptr<ControllerEmulator>> ControllerEmulator::start(
-    const EmulatorOptions& options, EmulatedArm& arm, Logger log) {
+    const EmulatorOptions& options, EmulatedArm& arm, Logger log, EmulatedStation* station) {
   if (Status s = options.validate(); !s) return std::move(s).error();
   auto local = resolve(options.bind_address, options.port);
   if (!local) return std::move(local).error();
@@ -50,15 +50,15 @@ Result<std::unique_ptr<ControllerEmulator>> ControllerEmulator::start(
                           " (another controller or emulator on this port? port 0 picks a free one)",
                       "yrc-emulator");
   return std::unique_ptr<ControllerEmulator>(
-      new ControllerEmulator(options, arm, std::move(socket).value(), log));
+      new ControllerEmulator(options, arm, station, std::move(socket).value(), log));
 }
 
 ControllerEmulator::ControllerEmulator(const EmulatorOptions& options, EmulatedArm& arm,
-                                       UdpSocket socket, Logger log)
+                                       EmulatedStation* station, UdpSocket socket, Logger log)
     : options_(options),
       socket_(std::move(socket)),
       log_(log),
-      state_(options, arm),
+      state_(options, arm, station),
       thread_([this](std::stop_token stop) { serve(stop); }) {}
 
 ControllerEmulator::~ControllerEmulator() {

@@ -41,10 +41,12 @@ struct EmulatorCounters {
 
 class ControllerEmulator {
  public:
-  // Validates `options`, binds the socket and starts serving. `arm` must outlive the emulator.
-  // Refusals are logged at debug level, arm and socket failures as warnings.
+  // Validates `options`, binds the socket and starts serving. `arm` (and `station`, the
+  // controller's S1 if it has one) must outlive the emulator. Refusals are logged at debug
+  // level, arm and socket failures as warnings.
   static Result<std::unique_ptr<ControllerEmulator>> start(const EmulatorOptions& options,
-                                                           EmulatedArm& arm, Logger log = {});
+                                                           EmulatedArm& arm, Logger log = {},
+                                                           EmulatedStation* station = nullptr);
   ~ControllerEmulator();  // stop()
   ControllerEmulator(const ControllerEmulator&) = delete;
   ControllerEmulator& operator=(const ControllerEmulator&) = delete;
@@ -63,8 +65,8 @@ class ControllerEmulator {
   void set_remote(bool on);
 
  private:
-  ControllerEmulator(const EmulatorOptions& options, EmulatedArm& arm, UdpSocket socket,
-                     Logger log);
+  ControllerEmulator(const EmulatorOptions& options, EmulatedArm& arm, EmulatedStation* station,
+                     UdpSocket socket, Logger log);
   // The serving thread: receive, drop, delay, answer (its generator and delayed request are its
   // own).
   void serve(const std::stop_token& stop);

@@ -28,15 +28,17 @@ EmulatorOptions fast_options() {
 // reports) and a client.
 struct Cell {
   std::unique_ptr<StandaloneArm> arm;
+  std::unique_ptr<StandaloneStation> station;  // with_station only
   std::unique_ptr<ControllerEmulator> emulator;
   std::unique_ptr<HsesClient> client;
 };
 
 Cell open_cell(const EmulatorOptions& options = fast_options(),
-               std::chrono::milliseconds timeout = 300ms) {
+               std::chrono::milliseconds timeout = 300ms, bool with_station = false) {
   Cell cell;
   cell.arm = StandaloneArm::create(StandaloneArm::default_options(), system_clock()).value();
-  auto emulator = ControllerEmulator::start(options, *cell.arm);
+  if (with_station) cell.station = StandaloneStation::create({}, system_clock()).value();
+  auto emulator = ControllerEmulator::start(options, *cell.arm, {}, cell.station.get());
   EXPECT_TRUE(emulator.ok()) << emulator.error().what();
   cell.emulator = std::move(emulator).value();
   ClientOptions client;
@@ -306,6 +308,72 @@ TEST(ControllerEmulator, PulseMovesAreNotModelled) {
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().message.find("status 0x08"), std::string::npos) << s.error().message;
   EXPECT_EQ(cell.emulator->counters().refused_with(status::command_not_defined), 1u);
+}
+
+// S1 at 1000 pulses/deg, 100 % = 90 deg/s.
+PulseMove station_move(double deg, double percent) {
+  PulseMove m;
+  m.robot_group = 0;
+  m.station_group = 1;
+  m.speed = {SpeedClass::joint, percent};
+  m.station_axes[0] = static_cast<std::int32_t>(std::lround(deg * 1000));
+  return m;
+}
+
+std::int32_t station_pulses(HsesClient& client) {
+  auto position = client.read(PositionRead{ControlGroup::station, 1, PositionKind::pulse});
+  EXPECT_TRUE(position.ok()) << position.error().what();
+  return position.ok() ? std::get<PulsePosition>(position->value).axes[0] : -1;
+}
+
+TEST(ControllerEmulator, AStationTurnsOnPulseMovesAndReportsItsPulses) {
+  Cell cell = open_cell(fast_options(), 300ms, true);
+  EXPECT_EQ(station_pulses(*cell.client), 0);
+  ASSERT_TRUE(cell.client->command(station_move(9, 50)).ok());  // 9 deg at 45 deg/s: 0.2 s
+  EXPECT_TRUE(read_status(*cell.client).running);
+  std::this_thread::sleep_for(100ms);
+  const std::int32_t halfway = station_pulses(*cell.client);
+  EXPECT_GT(halfway, 1500);
+  EXPECT_LT(halfway, 8500);
+  // One move at a time, of the arm or the station.
+  expect_refused(cell.client->command(move_to({50, 0, 400, 180, 0, 0})),
+                 added_status::manipulator_operating);
+  wait_until_still(*cell.client);
+  EXPECT_EQ(station_pulses(*cell.client), 9000);
+  EXPECT_FALSE(read_status(*cell.client).running);
+  // Back past zero, and a hold stops it where it is.
+  ASSERT_TRUE(cell.client->command(station_move(-90, 100)).ok());
+  std::this_thread::sleep_for(100ms);
+  ASSERT_TRUE(cell.client->command(SwitchCommand{Switch::hold, true}).ok());
+  const std::int32_t held = station_pulses(*cell.client);
+  EXPECT_LT(held, 9000);
+  EXPECT_GT(held, -90000);
+  std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(station_pulses(*cell.client), held);
+}
+
+TEST(ControllerEmulator, StationMovesAreCheckedAndNeedAStation) {
+  Cell cell = open_cell(fast_options(), 300ms, true);
+  PulseMove both = station_move(10, 10);
+  both.robot_group = 1;  // robot and station in one move
+  const Status s = cell.client->command(both);
+  ASSERT_FALSE(s.ok());  // the codec's rule: exactly one group (B008)
+  PulseMove s2 = station_move(10, 10);
+  s2.station_group = 2;
+  expect_refused(cell.client->command(s2), added_status::incorrect_control_group);
+  PulseMove linear = station_move(10, 10);
+  linear.speed = {SpeedClass::linear, 10};
+  expect_refused(cell.client->command(linear), added_status::speed_error);
+  PulseMove second_axis = station_move(10, 10);
+  second_axis.station_axes[1] = 5;
+  expect_refused(cell.client->command(second_axis), added_status::instance_error);
+  expect_refused(cell.client->read(PositionRead{ControlGroup::station, 2, PositionKind::pulse}),
+                 added_status::instance_error);
+  EXPECT_EQ(station_pulses(*cell.client), 0);
+
+  Cell without = open_cell();
+  expect_refused(without.client->command(station_move(10, 10)),
+                 added_status::incorrect_control_group);
 }
 
 TEST(ControllerEmulator, HoldStopsAMove) {

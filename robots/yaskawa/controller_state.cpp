@@ -82,9 +82,11 @@ std::optional<RequestHeader> echoed_header(std::span<const std::uint8_t> datagra
   return header;
 }
 
-ControllerState::ControllerState(const EmulatorOptions& options, EmulatedArm& arm)
+ControllerState::ControllerState(const EmulatorOptions& options, EmulatedArm& arm,
+                                 EmulatedStation* station)
     : options_(options),
       arm_(arm),
+      station_(station),
       mode_(options.mode),
       remote_(options.remote),
       servo_on_(options.servo_on) {}
@@ -130,9 +132,7 @@ Answer ControllerState::answer(const Request& r) {
     case Command::move_cartesian:
       return move(r);
     case Command::move_pulse:
-      return refuse(r, not_modelled(r,
-                                    "pulse targets need a joint model; send a Cartesian move "
-                                    "(0x8A)"));
+      return move_station(r);
     case Command::plural_io:
     case Command::plural_m_register:
     case Command::plural_b:
@@ -190,11 +190,12 @@ bool ControllerState::job_running() const {
 }
 
 bool ControllerState::moving() {
-  return arm_.is_moving() || job_running();
+  return arm_.is_moving() || (station_ && station_->is_moving()) || job_running();
 }
 
 void ControllerState::stop_motion() {
   arm_.stop();
+  if (station_) station_->stop();
   job_end_.reset();
 }
 
@@ -215,7 +216,9 @@ std::optional<Refusal> ControllerState::motion_refusal(bool job_may_run) {
     return refusal(added_status::alarm_occurring,
                    alarms_.empty() ? "an error occurred: cancel it (0x82 instance 2)"
                                    : "an alarm is active: reset it (0x82 instance 1)");
-  if (arm_.is_moving() || (!job_may_run && job_running()))
+  // One move at a time, of the arm or the station: whether a YRC1000 takes an HSES move of one
+  // group while the other moves is unconfirmed, so the emulator refuses it as a real one may.
+  if (arm_.is_moving() || (station_ && station_->is_moving()) || (!job_may_run && job_running()))
     return refusal(added_status::manipulator_operating,
                    "the manipulator is operating: wait until the running bit clears");
   return std::nullopt;
@@ -234,13 +237,22 @@ Answer ControllerState::read_alarm_history(const Request& r) {
 
 Answer ControllerState::read_position(const Request& r) {
   const auto m = parsed<PositionRead>(r);
-  if (m.group != ControlGroup::robot || m.number != 1)
+  const bool s1 = station_ && m.group == ControlGroup::station && m.number == 1;
+  if ((m.group != ControlGroup::robot || m.number != 1) && !s1)
     return refuse(r, refusal(added_status::instance_error,
                              fmt::format("position read (0x75): instance = {}: this controller has "
-                                         "one robot, R1 (instance 1 pulse, 101 Cartesian), and no "
-                                         "base or station axes",
-                                         r.header.instance)));
-  Position position = PulsePosition{};  // no joint model: every axis 0 pulses
+                                         "one robot, R1 (instance 1 pulse, 101 Cartesian), {}",
+                                         r.header.instance,
+                                         station_ ? "one station, S1 (instance 21 pulse), and no "
+                                                    "base axes"
+                                                  : "and no base or station axes")));
+  Position position = PulsePosition{};  // no joint model: every axis of the robot 0 pulses
+  if (s1) {
+    PulsePosition station;
+    station.axes[0] = static_cast<std::int32_t>(
+        std::llround(station_->measured_deg() * options_.station_pulses_per_deg));
+    position = station;
+  }
   if (m.kind == PositionKind::cartesian) {
     CartesianPosition c;
     c.frame = CartesianFrame::base;
@@ -465,8 +477,10 @@ Answer ControllerState::move(const Request& r) {
   if (m.robot_group != 1)
     return refuse(r, refusal(added_status::incorrect_control_group,
                              fmt::format("Cartesian move (0x8A): robot group = {}, station group "
-                                         "= {}: this controller has one robot, R1, and no station",
-                                         m.robot_group, m.station_group)));
+                                         "= {}: this controller has one robot, R1{}",
+                                         m.robot_group, m.station_group,
+                                         station_ ? " (its station S1 takes pulse moves, 0x8B)"
+                                                  : ", and no station")));
   if (m.tool != 0)
     return refuse(r, refusal(added_status::tool_number_error,
                              fmt::format("Cartesian move (0x8A): tool = {}: only tool 0 (the "
@@ -520,6 +534,38 @@ Answer ControllerState::move(const Request& r) {
                                          s.error().message)));
   form_ = m.form;
   extended_form_ = m.extended_form;
+  return accept(r, reply_to(r.header));
+}
+
+Answer ControllerState::move_station(const Request& r) {
+  const auto m = parsed<PulseMove>(r);
+  if (m.robot_group != 0)
+    return refuse(r, not_modelled(r,
+                                  "pulse targets of the robot need a joint model; send a "
+                                  "Cartesian move (0x8A)"));
+  if (!station_ || m.station_group != 1)
+    return refuse(
+        r, refusal(added_status::incorrect_control_group,
+                   fmt::format("pulse move (0x8B): station group = {}: this controller "
+                               "has {}",
+                               m.station_group, station_ ? "one station, S1" : "no station")));
+  if (auto why = motion_refusal(false)) return refuse(r, *why);
+  if (m.speed.speed_class != SpeedClass::joint)
+    return refuse(r, refusal(added_status::speed_error,
+                             "pulse move (0x8B) of a station: the speed is in % of the axis's "
+                             "maximum (class 0)"));
+  for (std::size_t i = 1; i < m.station_axes.size(); ++i)
+    if (m.station_axes[i] != 0)
+      return refuse(r, refusal(added_status::instance_error,
+                               fmt::format("pulse move (0x8B): station axis {} = {} pulses: S1 "
+                                           "has one axis",
+                                           i + 1, m.station_axes[i])));
+  const double target_deg = m.station_axes[0] / options_.station_pulses_per_deg;
+  const double speed_deg_s = m.speed.value / 100 * options_.station_full_speed_deg_s;
+  if (Status s = station_->move(target_deg, speed_deg_s); !s)
+    return refuse(r, refusal(added_status::speed_error,
+                             fmt::format("pulse move (0x8B): the station refused it: {}",
+                                         s.error().message)));
   return accept(r, reply_to(r.header));
 }
 

@@ -31,8 +31,9 @@ std::optional<RequestHeader> echoed_header(std::span<const std::uint8_t> datagra
 
 class ControllerState {
  public:
-  // `options` must validate; `arm` must outlive this.
-  ControllerState(const EmulatorOptions& options, EmulatedArm& arm);
+  // `options` must validate; `arm` (and `station`, S1, if any) must outlive this.
+  ControllerState(const EmulatorOptions& options, EmulatedArm& arm,
+                  EmulatedStation* station = nullptr);
 
   // The reply to a datagram, in the validation order: the header (check_request_datagram), the
   // command's rules (check_request), then the controller's own (ranges of its configuration,
@@ -72,15 +73,17 @@ class ControllerState {
   Answer select_job(const Request& r);
   Answer start_job(const Request& r);
   Answer move(const Request& r);
+  Answer move_station(const Request& r);
 
   // Why a job start or a move cannot run now (2100, 2080, 2070, 2050, 2060, 2010), or nullopt.
   std::optional<Refusal> motion_refusal(bool job_may_run);
   [[nodiscard]] bool job_running() const;
-  bool moving();  // the arm moves or a job runs
+  bool moving();  // the arm or the station moves, or a job runs
   void stop_motion();
 
   EmulatorOptions options_;
   EmulatedArm& arm_;
+  EmulatedStation* station_;
 
   OperatingMode mode_;
   bool remote_, servo_on_;

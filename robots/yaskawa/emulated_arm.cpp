@@ -43,4 +43,35 @@ void StandaloneArm::set_path_offset(const Eigen::Vector3d& offset_mm) {
   arm_.set_path_offset(offset_mm, clock_.now());
 }
 
+Result<std::unique_ptr<StandaloneStation>> StandaloneStation::create(
+    const sim::SimulatedAxisOptions& options, Clock& clock) {
+  if (Status s = options.validate(); !s) return std::move(s).error();
+  return std::unique_ptr<StandaloneStation>(new StandaloneStation(options, clock));
+}
+
+double StandaloneStation::measured_deg() {
+  const std::lock_guard held(mutex_);
+  return axis_.measured_at(clock_.now());
+}
+
+Status StandaloneStation::move(double target_deg, double speed_deg_s) {
+  const std::lock_guard held(mutex_);
+  return axis_.move(target_deg, speed_deg_s, clock_.now());
+}
+
+bool StandaloneStation::is_moving() {
+  const std::lock_guard held(mutex_);
+  return axis_.is_moving(clock_.now());
+}
+
+void StandaloneStation::stop() {
+  const std::lock_guard held(mutex_);
+  axis_.stop(clock_.now());
+}
+
+double StandaloneStation::true_deg_at(Timestamp t) const {
+  const std::lock_guard held(mutex_);
+  return axis_.true_at(t);
+}
+
 }  // namespace seamtrack::yaskawa

@@ -10,6 +10,7 @@
 #include "seamtrack/error.hpp"
 #include "seamtrack/pose.hpp"
 #include "simulated_arm.hpp"
+#include "simulated_axis.hpp"
 
 namespace seamtrack::yaskawa {
 
@@ -55,6 +56,41 @@ class StandaloneArm final : public EmulatedArm {
   Clock& clock_;
   std::mutex mutex_;
   sim::SimulatedArm arm_;
+};
+
+// A station axis the emulator drives beside the arm: S1, one rotary axis (a positioner), in
+// degrees; the emulator converts to and from pulses (EmulatorOptions::station_pulses_per_deg).
+// Called like EmulatedArm.
+class EmulatedStation {
+ public:
+  virtual ~EmulatedStation() = default;
+  virtual double measured_deg() = 0;
+  // A move from where the axis is; a refusal is reported to the client as a speed error (B009).
+  virtual Status move(double target_deg, double speed_deg_s) = 0;
+  virtual bool is_moving() = 0;
+  virtual void stop() = 0;
+};
+
+// A sim::SimulatedAxis on `clock`, guarded by a mutex, for yrc-sim and the tests.
+class StandaloneStation final : public EmulatedStation {
+ public:
+  static Result<std::unique_ptr<StandaloneStation>> create(const sim::SimulatedAxisOptions& options,
+                                                           Clock& clock);
+
+  double measured_deg() override;
+  Status move(double target_deg, double speed_deg_s) override;
+  bool is_moving() override;
+  void stop() override;
+  // Where the axis is at t, without the report noise (the virtual cell renders from it).
+  [[nodiscard]] double true_deg_at(Timestamp t) const;
+
+ private:
+  StandaloneStation(const sim::SimulatedAxisOptions& options, Clock& clock)
+      : clock_(clock), axis_(options, clock.now()) {}
+
+  Clock& clock_;
+  mutable std::mutex mutex_;
+  sim::SimulatedAxis axis_;
 };
 
 }  // namespace seamtrack::yaskawa

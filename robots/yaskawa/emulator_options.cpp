@@ -32,6 +32,10 @@ Status EmulatorOptions::validate() const {
           "full_joint_speed_mm_s", full_joint_speed_mm_s, "must be > 0");
   require(shift_variable >= -1 && shift_variable <= 127, "shift_variable", shift_variable,
           "must be a P variable, 0-127, or -1 for none");
+  require(std::isfinite(station_pulses_per_deg) && station_pulses_per_deg > 0,
+          "station_pulses_per_deg", station_pulses_per_deg, "must be > 0");
+  require(std::isfinite(station_full_speed_deg_s) && station_full_speed_deg_s > 0,
+          "station_full_speed_deg_s", station_full_speed_deg_s, "must be > 0");
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     const EmulatedJob& job = jobs[i];
     require(!job.name.empty() && job.name.size() <= 32 && job.name.find('\0') == std::string::npos,

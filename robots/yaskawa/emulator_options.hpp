@@ -51,6 +51,11 @@ struct EmulatorOptions {
   // base-frame write to it offsets the arm's path by its X, Y, Z from the next interpolation cycle
   // on (path correction for a seam tracker). -1: none.
   int shift_variable = 10;
+  // The station S1, when the emulator is given one (a positioner, one rotary axis): its pulses
+  // per degree (a controller parameter: encoder resolution times the gear ratio) and the speed
+  // of a pulse move at 100 %.
+  double station_pulses_per_deg = 1000;
+  double station_full_speed_deg_s = 90;
 
   // ok, or one invalid_argument Error (source "EmulatorOptions") naming every broken field, its
   // value and the rule.

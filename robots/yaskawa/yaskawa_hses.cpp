@@ -1,7 +1,9 @@
 // yaskawa-hses: the robot link for Yaskawa YRC1000 / DX200 / FS100 controllers over the High
 // Speed Ethernet Server protocol (docs/yaskawa.md). Poses are the flange in the base frame (0x75,
 // instance 101, tool 0), stamped at the midpoint of their round trip; moves are 0x8A linear
-// absolute at V speed; variables, position variables, jobs and a pose stream are capabilities.
+// absolute at V speed; variables, position variables, jobs, a pose stream, path correction and,
+// with `station`, a positioner (the station's axis 1: 0x75 instance 20 + S pulses, 0x8B moves of
+// the station group alone) are capabilities.
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -40,6 +42,13 @@ constexpr ParamSpec kParams[] = {
                    "BF); each offset is written to it in the base frame. -1: no path correction"),
     param::number("max_path_offset_mm", "mm", 10.0, {0.0, 100.0},
                   "path correction: the largest offset per axis; a larger one is refused"),
+    param::integer("station", "", 0, {0, 24},
+                   "positioner: the station control group whose axis 1 it is (1 = S1); 0: none"),
+    param::number("station_pulses_per_deg", "pulses/deg", 1000.0, {1e-3, 1e7},
+                  "positioner: encoder pulses per degree of the station's axis 1 (a controller "
+                  "parameter: the encoder's resolution times the gear ratio)"),
+    param::number("station_full_speed_deg_s", "deg/s", 90.0, {0.1, 3600.0},
+                  "positioner: the axis's speed at 100 % (moves are sent in % of it)"),
 };
 
 Timestamp monotonic(std::chrono::steady_clock::time_point t) {
@@ -72,7 +81,8 @@ class YaskawaHses final : public RobotLink,
                           public Variables,
                           public Jobs,
                           public PoseStream,
-                          public PathCorrection {
+                          public PathCorrection,
+                          public Positioner {
  public:
   ~YaskawaHses() override { (void)stop_streaming(); }
 
@@ -87,8 +97,11 @@ class YaskawaHses final : public RobotLink,
     auto gap = params.get_number("max_gap_ms");
     auto shift = params.get_integer("shift_variable");
     auto max_offset = params.get_number("max_path_offset_mm");
-    if (Status s =
-            first_error(host, port, timeout, retries, robot, speed, rate, gap, shift, max_offset);
+    auto station = params.get_integer("station");
+    auto pulses = params.get_number("station_pulses_per_deg");
+    auto station_speed = params.get_number("station_full_speed_deg_s");
+    if (Status s = first_error(host, port, timeout, retries, robot, speed, rate, gap, shift,
+                               max_offset, station, pulses, station_speed);
         !s)
       return s;
     auto controller = resolve(*host, static_cast<std::uint16_t>(*port));
@@ -107,11 +120,18 @@ class YaskawaHses final : public RobotLink,
     shift_variable_ = static_cast<int>(*shift);
     max_path_offset_mm_ = *max_offset;
     offset_ = {};
+    station_ = static_cast<std::uint8_t>(*station);
+    station_pulses_per_deg_ = *pulses;
+    station_full_speed_deg_s_ = *station_speed;
+    station_target_.reset();
     // On the virtual cell the link stamps poses on the world's simulated clock, like the
     // simulated robot, so that they meet the simulated profilometer's triggers.
     world_ = virtual_cell::current_world();
     clock_ = world_ ? &world_->clock() : &system_clock();
-    log().info("controller {} (R{}), timeout {} ms, {} read retries", controller->text(), robot_,
+    log().info("controller {} (R{}{}), timeout {} ms, {} read retries", controller->text(), robot_,
+               station_ > 0 ? fmt::format(", positioner S{} at {} pulses/deg", station_,
+                                          station_pulses_per_deg_)
+                            : "",
                *timeout, *retries);
     return {};
   }
@@ -337,9 +357,55 @@ class YaskawaHses final : public RobotLink,
     return offset_;
   }
 
+  // ---- positioner: the station's axis 1 ----
+  Status move_axis(double angle_deg, double speed_deg_s) override {
+    if (link_lost_) return link_lost_error();
+    if (!(speed_deg_s > 0 && speed_deg_s <= station_full_speed_deg_s_))
+      return make_error(ErrorCode::invalid_argument,
+                        fmt::format("axis speed {} deg/s is outside (0, {}] "
+                                    "(station_full_speed_deg_s)",
+                                    speed_deg_s, station_full_speed_deg_s_));
+    const double pulses = std::round(angle_deg * station_pulses_per_deg_);
+    if (!(std::abs(pulses) <= double(std::numeric_limits<std::int32_t>::max())))
+      return make_error(ErrorCode::invalid_argument,
+                        fmt::format("axis target {} deg is beyond the station's pulse range "
+                                    "({} pulses/deg)",
+                                    angle_deg, station_pulses_per_deg_));
+    PulseMove move;
+    move.type = PulseMoveType::joint_absolute;
+    move.robot_group = 0;  // the station alone: both groups in one move is B008
+    move.station_group = station_;
+    move.speed = {SpeedClass::joint, 100 * speed_deg_s / station_full_speed_deg_s_};
+    move.station_axes[0] = static_cast<std::int32_t>(pulses);
+    if (Status s = client_->command(move); !s) return s;
+    station_target_ = static_cast<std::int32_t>(pulses);
+    return {};
+  }
+
+  Result<TimedAngle> read_axis() override {
+    auto position = read_station();
+    if (!position) return std::move(position).error();
+    return TimedAngle{position->first, position->second / station_pulses_per_deg_};
+  }
+
+  // The running bit covers every group: the axis moves while the controller runs and the axis is
+  // short of its last target (a stop or a hold leaves it short, with the bit clear).
+  Result<bool> axis_moving() override {
+    auto running = is_moving();
+    if (!running || !*running || !station_target_) return running;
+    auto position = read_station();
+    if (!position) return std::move(position).error();
+    return std::abs(position->second - double(*station_target_)) > 1;
+  }
+
+  // A hold stops the station as it stops the arm.
+  Status stop_axis() override { return stop(); }
+
   void* query_capability(std::string_view id) noexcept override {
     if (id == PathCorrection::capability_id && shift_variable_ < 0) return nullptr;
-    return provide_capabilities<Motion, Variables, Jobs, PoseStream, PathCorrection>(this, id);
+    if (id == Positioner::capability_id && station_ == 0) return nullptr;
+    return provide_capabilities<Motion, Variables, Jobs, PoseStream, PathCorrection, Positioner>(
+        this, id);
   }
 
  private:
@@ -347,11 +413,27 @@ class YaskawaHses final : public RobotLink,
     const auto* cartesian = std::get_if<CartesianPosition>(&position.value);
     if (!cartesian)
       return make_error(ErrorCode::invalid_argument, "the controller answered with pulses");
-    // The controller sampled the pose somewhere during the round trip: the midpoint halves the
-    // worst error. A simulated clock has no round trip to speak of: its present time.
-    const Timestamp stamp =
-        clock_ == &system_clock() ? monotonic(position.midpoint()) : clock_->now();
-    return TimedPose{stamp, pose_from_yaskawa(cartesian->pose)};
+    return TimedPose{stamp_of(position), pose_from_yaskawa(cartesian->pose)};
+  }
+
+  // The station's axis 1 in pulses, with its time stamp (as timed_pose's).
+  Result<std::pair<Timestamp, double>> read_station() {
+    auto position =
+        client_->read(PositionRead{ControlGroup::station, station_, PositionKind::pulse});
+    if (!position) return std::move(position).error();
+    const auto* pulses = std::get_if<PulsePosition>(&position->value);
+    if (!pulses)
+      return make_error(
+          ErrorCode::invalid_argument,
+          fmt::format("the controller answered S{}'s position without pulses", station_));
+    return std::pair{stamp_of(*position), double(pulses->axes[0])};
+  }
+
+  // The controller sampled somewhere during the round trip: the midpoint halves the worst error.
+  // A simulated clock has no round trip to speak of: its present time.
+  template <class T>
+  Timestamp stamp_of(const Timed<T>& reply) const {
+    return clock_ == &system_clock() ? monotonic(reply.midpoint()) : clock_->now();
   }
 
   void stream(const std::stop_token& stop, std::chrono::nanoseconds period) {
@@ -401,7 +483,11 @@ class YaskawaHses final : public RobotLink,
   std::atomic<bool> link_lost_ = false;
   int shift_variable_ = 10;
   double max_path_offset_mm_ = 10;
-  PathOffsetState offset_;  // guarded by stream_mutex_
+  PathOffsetState offset_;    // guarded by stream_mutex_
+  std::uint8_t station_ = 0;  // the positioner's station group; 0: none
+  double station_pulses_per_deg_ = 1000;
+  double station_full_speed_deg_s_ = 90;
+  std::optional<std::int32_t> station_target_;  // pulses, of the last accepted axis move
 
   mutable std::mutex stream_mutex_;
   std::unique_ptr<PoseBuffer> buffer_;
@@ -415,5 +501,5 @@ class YaskawaHses final : public RobotLink,
 
 SEAMTRACK_PLUGIN(YaskawaHses, "yaskawa-hses", "0.1.0", "seamtrack",
                  "Yaskawa YRC1000 / DX200 / FS100 over HSES (UDP 10040): poses, moves, variables, "
-                 "jobs",
+                 "jobs, a positioner",
                  kParams)

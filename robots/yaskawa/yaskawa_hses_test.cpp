@@ -19,6 +19,7 @@ using namespace std::chrono_literals;
 
 struct Controller {
   std::unique_ptr<StandaloneArm> arm;
+  std::unique_ptr<StandaloneStation> station;  // with_station only
   std::unique_ptr<ControllerEmulator> emulator;
 };
 
@@ -29,11 +30,13 @@ EmulatorOptions fast_options(std::uint16_t port = 0) {
   return o;
 }
 
-Controller start_controller(const EmulatorOptions& options = fast_options()) {
+Controller start_controller(const EmulatorOptions& options = fast_options(),
+                            bool with_station = false) {
   Controller c;
   c.arm =
       std::move(StandaloneArm::create(StandaloneArm::default_options(), system_clock()).value());
-  auto emulator = ControllerEmulator::start(options, *c.arm);
+  if (with_station) c.station = StandaloneStation::create({}, system_clock()).value();
+  auto emulator = ControllerEmulator::start(options, *c.arm, {}, c.station.get());
   EXPECT_TRUE(emulator.ok()) << emulator.error().what();
   c.emulator = std::move(emulator).value();
   return c;
@@ -42,7 +45,8 @@ Controller start_controller(const EmulatorOptions& options = fast_options()) {
 std::unique_ptr<host::RobotLinkInstance> link_to(const Endpoint& controller,
                                                  std::int64_t timeout_ms = 50,
                                                  std::int64_t retries = 2,
-                                                 std::int64_t shift_variable = 10) {
+                                                 std::int64_t shift_variable = 10,
+                                                 std::int64_t station = 0) {
   auto library = host::PluginLibrary::open(SEAMTRACK_YASKAWA_PLUGIN);
   EXPECT_TRUE(library.ok()) << (library ? "" : library.error().what());
   auto link = host::instantiate<host::RobotLinkInstance>(*library, "r1");
@@ -58,6 +62,9 @@ std::unique_ptr<host::RobotLinkInstance> link_to(const Endpoint& controller,
   p.set("max_gap_ms", 100.0);
   p.set("shift_variable", shift_variable);
   p.set("max_path_offset_mm", 10.0);
+  p.set("station", station);
+  p.set("station_pulses_per_deg", 1000.0);
+  p.set("station_full_speed_deg_s", 90.0);
   EXPECT_TRUE((*link)->configure(p).ok());
   return std::move(link).value();
 }
@@ -95,6 +102,47 @@ TEST(YaskawaHses, MovesInAStraightLineAndReportsTheMotionUntilItEnds) {
     std::this_thread::sleep_for(5ms);
   EXPECT_FALSE(*link->is_moving());
   EXPECT_LT(distance_mm(link->read_pose()->pose, target), 1e-3);
+}
+
+TEST(YaskawaHses, ThePositionerIsTheStationsAxisMovedAndReadInPulses) {
+  Controller c = start_controller(fast_options(), true);
+  auto link = link_to(c.emulator->endpoint(), 50, 2, 10, 1);
+  ASSERT_TRUE(link->activate().ok());
+  ASSERT_TRUE(link->has_positioner());
+  auto zero = link->read_axis();
+  ASSERT_TRUE(zero.ok()) << zero.error().what();
+  EXPECT_EQ(zero->angle_deg, 0);
+  ASSERT_TRUE(link->move_axis(-12.5, 90).ok());  // 100 %: 0.14 s
+  EXPECT_TRUE(*link->axis_moving());
+  const auto deadline = std::chrono::steady_clock::now() + 3s;
+  while (*link->axis_moving() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(5ms);
+  EXPECT_FALSE(*link->axis_moving());
+  EXPECT_DOUBLE_EQ(link->read_axis()->angle_deg, -12.5);
+  EXPECT_DOUBLE_EQ(c.station->measured_deg(), -12.5);
+  // Stopped short of its target, it is not moving.
+  ASSERT_TRUE(link->move_axis(45, 45).ok());
+  std::this_thread::sleep_for(100ms);
+  ASSERT_TRUE(link->stop_axis().ok());
+  EXPECT_FALSE(*link->axis_moving());
+  EXPECT_LT(link->read_axis()->angle_deg, 45);
+  const Status fast = link->move_axis(0, 91);
+  ASSERT_FALSE(fast.ok());
+  EXPECT_NE(fast.error().message.find("station_full_speed_deg_s"), std::string::npos);
+}
+
+TEST(YaskawaHses, WithoutAStationThereIsNoPositioner) {
+  Controller c = start_controller(fast_options(), true);
+  auto link = link_to(c.emulator->endpoint());
+  ASSERT_TRUE(link->activate().ok());
+  EXPECT_FALSE(link->has_positioner());
+  // Told of a station the controller lacks, the link's axis reads are refused by it.
+  Controller plain = start_controller();
+  auto wrong = link_to(plain.emulator->endpoint(), 50, 2, 10, 1);
+  ASSERT_TRUE(wrong->activate().ok());
+  auto read = wrong->read_axis();
+  ASSERT_FALSE(read.ok());
+  EXPECT_NE(read.error().message.find("A001"), std::string::npos) << read.error().message;
 }
 
 TEST(YaskawaHses, RefusesASpeedAboveItsLimitWithoutSendingIt) {

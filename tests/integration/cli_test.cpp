@@ -33,7 +33,7 @@ CliRun seamtrack(const std::string& args, const std::string& env = "") {
 TEST(Cli, VersionNamesTheAbi) {
   const CliRun r = seamtrack("--version");
   EXPECT_EQ(r.code, 0);
-  EXPECT_TRUE(has(r.out, "seamtrack 0.1.0 (plugin ABI 1, API 1; libstdc++/cxx11-abi;")) << r.out;
+  EXPECT_TRUE(has(r.out, "seamtrack 0.1.0 (plugin ABI 1, API 2; libstdc++/cxx11-abi;")) << r.out;
 }
 
 TEST(Cli, HelpShowsExamples) {

@@ -59,8 +59,8 @@ TEST_F(FixtureRegistry, WrongAbiNamesFileBothVersionsAndTheFix) {
 
 TEST_F(FixtureRegistry, NewerApiIsRefusedWithBothApiVersions) {
   const Refusal& r = refusal("broken-newer-api");
-  EXPECT_TRUE(contains(r.error.message, "plugin needs API 2 (built against SDK 0.99.0)"));
-  EXPECT_TRUE(contains(r.error.message, "this host provides API 1 (SDK 0.1.0)"));
+  EXPECT_TRUE(contains(r.error.message, "plugin needs API 3 (built against SDK 0.99.0)"));
+  EXPECT_TRUE(contains(r.error.message, "this host provides API 2 (SDK 0.1.0)"));
   EXPECT_EQ(r.name, "broken-newer-api");
 }
 
@@ -70,7 +70,7 @@ TEST_F(FixtureRegistry, NewerApiIsRefusedFromItsNoteWithoutRunningAnyOfItsCode) 
   const Refusal& r = refusal("broken-needs-newer-host");
   EXPECT_EQ(
       r.error.message,
-      "plugin needs API 2 (built against SDK 0.2.0) but this host provides API 1 (SDK 0.1.0): "
+      "plugin needs API 3 (built against SDK 0.2.0) but this host provides API 2 (SDK 0.1.0): "
       "upgrade seamtrack, or rebuild the plugin against SDK 0.1.0");
   EXPECT_EQ(r.name, "broken-needs-newer-host");
 }
@@ -144,7 +144,7 @@ TEST_F(FixtureRegistry, ARefusedNameIsReportedAsFoundButRefused) {
   const auto r = registry.find("broken-newer-api");
   ASSERT_FALSE(r.ok());
   EXPECT_TRUE(contains(r.error().message, "plugin `broken-newer-api` was found in"));
-  EXPECT_TRUE(contains(r.error().message, "but refused: plugin needs API 2"));
+  EXPECT_TRUE(contains(r.error().message, "but refused: plugin needs API 3"));
 }
 
 TEST(PluginRegistry, ScansInSortedOrderAndSkipsMissingDirectories) {

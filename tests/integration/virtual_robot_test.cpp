@@ -15,7 +15,7 @@ using namespace std::chrono_literals;
 using virtual_cell::NoiseModel;
 using virtual_cell::World;
 
-ParamSet robot_params() {
+ParamSet robot_params(bool positioner = false) {
   ParamSet p;
   p.set("home", std::vector<double>{600, 0, 300, 180, 0, 0});
   p.set("max_speed_mm_s", 250.0);
@@ -25,12 +25,14 @@ ParamSet robot_params() {
   p.set("seed", std::int64_t{1});
   p.set("max_path_offset_mm", 10.0);
   p.set("interpolation_cycle_ms", 4.0);
+  p.set("positioner", positioner);
+  p.set("positioner_max_speed_deg_s", 90.0);
   return p;
 }
 
 // A world with `noise` made current, and the simulated robot configured and active in it.
 struct VirtualRobot {
-  explicit VirtualRobot(const NoiseModel& noise, std::uint64_t seed = 3) {
+  explicit VirtualRobot(const NoiseModel& noise, std::uint64_t seed = 3, bool positioner = false) {
     virtual_cell::WorldConfig config;
     config.noise = noise;
     config.seed = seed;
@@ -38,7 +40,7 @@ struct VirtualRobot {
     virtual_cell::set_current_world(world);
     auto lib = PluginLibrary::open(testpaths::kPluginDir / "simulated-robot.so");
     robot = instantiate<RobotLinkInstance>(lib.value(), "r1").value();
-    EXPECT_TRUE(robot->configure(robot_params()));
+    EXPECT_TRUE(robot->configure(robot_params(positioner)));
     EXPECT_TRUE(robot->activate());
   }
   ~VirtualRobot() {
@@ -129,6 +131,51 @@ TEST(SimulatedRobotInAWorld, PathCorrectionShiftsTheTrueFlangeAndRefusesBeyondIt
   EXPECT_TRUE(v.world->true_flange_at(v.world->clock().now())
                   ->translation()
                   .isApprox(before.translation()));
+}
+
+}  // namespace
+}  // namespace seamtrack::host
+
+namespace seamtrack::host {
+namespace {
+
+TEST(SimulatedRobotInAWorld, APositionerTurnsTheSceneAboutItsXAxisOnSimulatedTime) {
+  NoiseModel noise;
+  noise.robot_report_deg = 0.01;
+  VirtualRobot v(noise, 3, true);
+  ASSERT_TRUE(v.robot->has_positioner());
+  const Pose rest = v.world->scene_pose();
+  EXPECT_TRUE(v.world->scene_pose_at(v.world->clock().now()).isApprox(rest));
+  ASSERT_TRUE(v.robot->move_axis(90, 45));  // 2 s
+  EXPECT_TRUE(*v.robot->axis_moving());
+  EXPECT_FALSE(v.robot->move_axis(0, 45).ok());  // one axis move at a time
+  v.world->clock().sleep_for(1s);
+  const auto halfway = v.robot->read_axis();
+  ASSERT_TRUE(halfway.ok());
+  EXPECT_NEAR(halfway->angle_deg, 45, 0.05);  // 5 sigma of the report noise
+  EXPECT_NEAR(*v.world->true_axis_deg_at(v.world->clock().now()), 45, 1e-9);
+  v.world->clock().sleep_for(1500ms);
+  EXPECT_FALSE(*v.robot->axis_moving());
+  // At 90 deg the scene's +Y points where its +Z did: a point on the pipe's top is now at -Y.
+  const Pose turned = v.world->scene_pose_at(v.world->clock().now());
+  EXPECT_TRUE((turned.linear() * Eigen::Vector3d::UnitY())
+                  .isApprox(rest.linear() * Eigen::Vector3d::UnitZ()));
+  EXPECT_TRUE((turned * Eigen::Vector3d(0, 0, 100)).isApprox(rest * Eigen::Vector3d(0, -100, 0)));
+  EXPECT_FALSE(v.robot->move_axis(10, 91).ok());  // beyond positioner_max_speed_deg_s
+  ASSERT_TRUE(v.robot->move_axis(0, 90));
+  v.world->clock().sleep_for(100ms);
+  ASSERT_TRUE(v.robot->stop_axis());
+  EXPECT_NEAR(*v.world->true_axis_deg_at(v.world->clock().now()), 81, 1e-6);
+}
+
+TEST(SimulatedRobotInAWorld, WithoutAPositionerTheSceneStaysAndTheCapabilityIsAbsent) {
+  VirtualRobot v(NoiseModel::none());
+  EXPECT_FALSE(v.robot->has_positioner());
+  EXPECT_FALSE(v.world->true_axis_deg_at(v.world->clock().now()).has_value());
+  const Status s = v.robot->move_axis(10, 10);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().code, ErrorCode::not_found);
+  EXPECT_NE(s.error().message.find("seamtrack.positioner.v1"), std::string::npos);
 }
 
 }  // namespace

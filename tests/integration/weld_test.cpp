@@ -53,6 +53,8 @@ TEST_F(Weld, ThePipeJobMeetsTheTargets) {
       "weld-pipe: %d layers, %d beads, fill error max %.2f %% (truth %.2f %%), deviation %.3f mm\n",
       w["layers"].get<int>(), w["beads"].get<int>(), w["fill_error_max_pct"].get<double>(),
       w["truth"]["fill_error_max_pct"].get<double>(), w["max_deviation_mm"].get<double>());
+  EXPECT_EQ(w["scanned_by"], "positioner");  // the cell's pipe turns under the still head
+  EXPECT_TRUE(has(r.out, "8 sections scanned in one turn of the positioner")) << r.out;
   EXPECT_EQ(w["layers"], 5);
   EXPECT_GE(w["beads"].get<int>(), 5);
   EXPECT_LE(w["fill_error_max_pct"].get<double>(), 3.0);
@@ -87,6 +89,7 @@ TEST_F(Weld, AnOutOfToleranceGrooveIsRefusedBeforeWelding) {
   EXPECT_EQ(r.code, 1) << r.out << r.err;
   const json w = read("weld.json");
   EXPECT_TRUE(w["refused"].get<bool>());
+  EXPECT_EQ(w["scanned_by"], "robot");  // this cell has no positioner: tangent passes
   EXPECT_TRUE(has(w["message"].get<std::string>(), "section 4 (180 deg)")) << w["message"];
   ASSERT_FALSE(w["findings"].empty());
   for (const json& f : w["findings"]) EXPECT_EQ(f["section"], 4) << f;
@@ -103,12 +106,26 @@ TEST_F(Weld, AnOutOfToleranceGrooveIsRefusedBeforeWelding) {
 
 // Killed in the second layer (13 bead sections in: the first layer's 9 and 4 of the second's),
 // the job resumes from the journal and ends with the same final geometry as a run that was never
-// interrupted (within the scans' noise: the resumed process scans with fresh noise).
+// interrupted (within the scans' noise: the resumed process scans with fresh noise). This job
+// leaves the positioner still and scans by the robot alone (`scan.positioner: false`), so that
+// both ways of scanning weld the whole pipe to the targets.
 TEST_F(Weld, AJobKilledMidLayerResumesToTheSameGeometry) {
-  const auto whole =
-      run_in(dir_, "weld " + job("weld-pipe.yaml") + " --out whole --json whole.json");
+  std::string text = slurp(kSourceDir / "examples" / "jobs" / "weld-pipe.yaml");
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  };
+  replace("cell: ../cells/weld-pipe.yaml",
+          "cell: " + (kSourceDir / "examples" / "cells" / "weld-pipe.yaml").string());
+  replace("positioner: true }", "positioner: false }");
+  std::ofstream(dir_ / "robot-alone.yaml") << text;
+  const std::string job = "robot-alone.yaml";
+  const auto whole = run_in(dir_, "weld " + job + " --out whole --json whole.json");
   ASSERT_EQ(whole.code, 0) << whole.out << whole.err;
-  const auto killed = run_in(dir_, "weld " + job("weld-pipe.yaml") + " --out cut --crash-after 13");
+  EXPECT_EQ(read("whole.json")["scanned_by"], "robot");
+  EXPECT_LE(read("whole.json")["fill_error_max_pct"].get<double>(), 3.0);
+  const auto killed = run_in(dir_, "weld " + job + " --out cut --crash-after 13");
   EXPECT_EQ(killed.code, 128 + 9) << killed.out << killed.err;  // SIGKILL, as the shell reports it
   const json journal = read("cut/job-state.json");
   EXPECT_EQ(journal["stage"], "welding");
@@ -116,11 +133,10 @@ TEST_F(Weld, AJobKilledMidLayerResumesToTheSameGeometry) {
   EXPECT_EQ(journal["layers"][0]["sections_done"][0], 9);
   EXPECT_EQ(journal["layers"][1]["sections_done"][0], 4);
   // A new run over the unfinished journal is refused; --resume continues it.
-  const auto fresh = run_in(dir_, "weld " + job("weld-pipe.yaml") + " --out cut");
+  const auto fresh = run_in(dir_, "weld " + job + " --out cut");
   EXPECT_NE(fresh.code, 0);
   EXPECT_TRUE(has(fresh.err, "--resume")) << fresh.err;
-  const auto resumed =
-      run_in(dir_, "weld " + job("weld-pipe.yaml") + " --out cut --resume --json cut.json");
+  const auto resumed = run_in(dir_, "weld " + job + " --out cut --resume --json cut.json");
   ASSERT_EQ(resumed.code, 0) << resumed.out << resumed.err;
   EXPECT_TRUE(has(resumed.out, "13 bead sections from the journal")) << resumed.out;
   EXPECT_TRUE(has(resumed.out, "resumed after section 4")) << resumed.out;
@@ -177,6 +193,7 @@ TEST_F(Weld, TheDemoTellsTheWholeStory) {
   EXPECT_LT(d["calibration"]["dev_mm"].get<double>(), 0.1);  // the paper's threshold
   EXPECT_EQ(d["lap_seam"]["poses"].size(), 7u);
   EXPECT_EQ(d["weld"]["layers"], 5);
+  EXPECT_EQ(d["weld"]["scanned_by"], "positioner");  // the emulated controller's station S1
   EXPECT_LE(d["weld"]["fill_error_max_pct"].get<double>(), 3.0);
   EXPECT_LE(d["weld"]["max_deviation_mm"].get<double>(), 0.5);
   EXPECT_TRUE(d["weld"]["inspection"]["passed"].get<bool>());

@@ -26,7 +26,7 @@ extern "C" {
 /* Breaking layout or semantic change of anything crossing the boundary. */
 #define SEAMTRACK_ABI_VERSION 1u
 /* Backwards-compatible additions (new capability interfaces, appended fields). */
-#define SEAMTRACK_API_VERSION 1u
+#define SEAMTRACK_API_VERSION 2u
 
 #define SEAMTRACK_DESCRIPTOR_SYMBOL "seamtrack_plugin_descriptor"
 

@@ -7,6 +7,7 @@
 #include "seamtrack/capabilities/motion.hpp"
 #include "seamtrack/capabilities/path_correction.hpp"
 #include "seamtrack/capabilities/pose_stream.hpp"
+#include "seamtrack/capabilities/positioner.hpp"
 #include "seamtrack/capabilities/sensor_health.hpp"
 #include "seamtrack/capabilities/sensor_model.hpp"
 #include "seamtrack/capabilities/variables.hpp"

@@ -148,7 +148,7 @@ Result<TimedPose> RobotLinkInstance::read_pose() {
 template <class Capability>
 Result<Capability*> RobotLinkInstance::active_capability(std::string_view call,
                                                          std::string_view what) const {
-  // Motion and path correction are only possible when the link is active.
+  // Motion, path correction and the positioner are only possible when the link is active.
   if (Status s = require(call, {State::active}); !s) return s.error();
   auto* c = static_cast<Capability*>(query(Capability::capability_id));
   if (c == nullptr)
@@ -160,39 +160,58 @@ Result<Capability*> RobotLinkInstance::active_capability(std::string_view call,
   return c;
 }
 
-Status RobotLinkInstance::move_linear(const Pose& target, double speed_mm_s) {
+template <class Capability, class F>
+auto RobotLinkInstance::with_capability(std::string_view call, std::string_view what, F&& f)
+    -> decltype(f(std::declval<Capability&>())) {
   const Lock held = lock();
-  auto m = active_capability<Motion>("move_linear", "motion");
-  if (!m) return m.error();
-  return guarded("move_linear", [&] { return (*m)->move_linear(target, speed_mm_s); });
+  auto c = active_capability<Capability>(call, what);
+  if (!c) return c.error();
+  return guarded(call, [&] { return f(**c); });
+}
+
+Status RobotLinkInstance::move_linear(const Pose& target, double speed_mm_s) {
+  return with_capability<Motion>("move_linear", "motion",
+                                 [&](Motion& c) { return c.move_linear(target, speed_mm_s); });
 }
 
 Result<bool> RobotLinkInstance::is_moving() {
-  const Lock held = lock();
-  auto m = active_capability<Motion>("is_moving", "motion");
-  if (!m) return m.error();
-  return guarded("is_moving", [&] { return (*m)->is_moving(); });
+  return with_capability<Motion>("is_moving", "motion", [&](Motion& c) { return c.is_moving(); });
 }
 
 Status RobotLinkInstance::stop() {
-  const Lock held = lock();
-  auto m = active_capability<Motion>("stop", "motion");
-  if (!m) return m.error();
-  return guarded("stop", [&] { return (*m)->stop(); });
+  return with_capability<Motion>("stop", "motion", [&](Motion& c) { return c.stop(); });
 }
 
 Status RobotLinkInstance::set_path_offset(const Eigen::Vector3d& offset_mm, Duration data_age) {
-  const Lock held = lock();
-  auto c = active_capability<PathCorrection>("set_path_offset", "path-correction");
-  if (!c) return c.error();
-  return guarded("set_path_offset", [&] { return (*c)->set_path_offset(offset_mm, data_age); });
+  return with_capability<PathCorrection>(
+      "set_path_offset", "path-correction",
+      [&](PathCorrection& c) { return c.set_path_offset(offset_mm, data_age); });
 }
 
 Status RobotLinkInstance::clear_path_offset() {
-  const Lock held = lock();
-  auto c = active_capability<PathCorrection>("clear_path_offset", "path-correction");
-  if (!c) return c.error();
-  return guarded("clear_path_offset", [&] { return (*c)->clear_path_offset(); });
+  return with_capability<PathCorrection>("clear_path_offset", "path-correction",
+                                         [&](PathCorrection& c) { return c.clear_path_offset(); });
+}
+
+Status RobotLinkInstance::move_axis(double angle_deg, double speed_deg_s) {
+  return with_capability<Positioner>("move_axis", "positioner", [&](Positioner& c) {
+    return c.move_axis(angle_deg, speed_deg_s);
+  });
+}
+
+Result<TimedAngle> RobotLinkInstance::read_axis() {
+  return with_capability<Positioner>("read_axis", "positioner",
+                                     [&](Positioner& c) { return c.read_axis(); });
+}
+
+Result<bool> RobotLinkInstance::axis_moving() {
+  return with_capability<Positioner>("axis_moving", "positioner",
+                                     [&](Positioner& c) { return c.axis_moving(); });
+}
+
+Status RobotLinkInstance::stop_axis() {
+  return with_capability<Positioner>("stop_axis", "positioner",
+                                     [&](Positioner& c) { return c.stop_axis(); });
 }
 
 // --- sensor, detector, optimiser

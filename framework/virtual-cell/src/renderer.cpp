@@ -335,7 +335,7 @@ void VirtualHead::follow_scene() {
 Pose VirtualHead::sensor_in_scene(Timestamp t) const {
   const Pose hand_eye = model::hand_eye_pose(world_->true_sensor());
   if (auto flange = world_->true_flange_at(t))
-    return world_->scene_pose().inverse() * *flange * hand_eye;
+    return world_->scene_pose_at(t).inverse() * *flange * hand_eye;
   return sensor_pose_on_pass(world_->scene().scan_passes().front());
 }
 

@@ -1,5 +1,6 @@
 #include "seamtrack/virtual/world.hpp"
 
+#include <numbers>
 #include <random>
 
 #include "random.hpp"
@@ -108,6 +109,31 @@ std::optional<Pose> World::true_flange_at(Timestamp t) const {
 bool World::has_arm() const {
   std::lock_guard lock(mutex_);
   return arm_ != nullptr;
+}
+
+void World::attach_positioner(const PositionerTruth* axis) {
+  std::lock_guard lock(mutex_);
+  positioner_ = axis;
+}
+
+void World::detach_positioner(const PositionerTruth* axis) {
+  std::lock_guard lock(mutex_);
+  if (positioner_ == axis) positioner_ = nullptr;
+}
+
+std::optional<double> World::true_axis_deg_at(Timestamp t) const {
+  std::lock_guard lock(mutex_);
+  if (!positioner_) return std::nullopt;
+  return positioner_->true_axis_deg_at(t);
+}
+
+Pose World::scene_pose_at(Timestamp t) const {
+  const std::optional<double> angle = true_axis_deg_at(t);
+  if (!angle) return config_.scene_pose;
+  Pose turn = Pose::Identity();
+  turn.linear() = Eigen::AngleAxisd(*angle * std::numbers::pi / 180, Eigen::Vector3d::UnitX())
+                      .toRotationMatrix();
+  return config_.scene_pose * turn;
 }
 
 std::uint64_t World::stream_seed(std::string_view stream) const {

@@ -83,7 +83,8 @@ void parse_controller(Parser& p, const YAML::Node& section, WorldConfig& config)
     return;
   }
   WorldConfig::Controller c;
-  const std::vector<std::string> keys = {"protocol", "port", "reply_delay_ms", "packet_loss"};
+  const std::vector<std::string> keys = {"protocol",    "port",       "reply_delay_ms",
+                                         "packet_loss", "positioner", "station_pulses_per_deg"};
   for (auto it = section.begin(); it != section.end(); ++it) {
     const std::string key = it->first.as<std::string>("");
     const std::string path = "world.controller." + key;
@@ -109,6 +110,18 @@ void parse_controller(Parser& p, const YAML::Node& section, WorldConfig& config)
         p.error(path, value, fmt::format("expected a probability in [0, 1), got {}", *v));
       else if (v)
         c.packet_loss = *v;
+    } else if (key == "positioner") {
+      try {
+        c.positioner = value.as<bool>();
+      } catch (const YAML::Exception&) {
+        p.error(path, value, "expected true or false");
+      }
+    } else if (key == "station_pulses_per_deg") {
+      const auto v = p.number(path, value);
+      if (v && !(*v > 0 && *v <= 1e7))
+        p.error(path, value, fmt::format("expected (0, 1e7] pulses per degree, got {}", *v));
+      else if (v)
+        c.station_pulses_per_deg = *v;
     } else {
       p.unknown_key("world.controller.", it->first, keys);
     }

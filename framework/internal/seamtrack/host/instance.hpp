@@ -15,6 +15,7 @@
 
 #include "seamtrack/capabilities/motion.hpp"
 #include "seamtrack/capabilities/path_correction.hpp"
+#include "seamtrack/capabilities/positioner.hpp"
 #include "seamtrack/component.hpp"
 #include "seamtrack/detector.hpp"
 #include "seamtrack/host/plugin_library.hpp"
@@ -110,12 +111,22 @@ class RobotLinkInstance : public Instance {
   [[nodiscard]] bool has_path_correction() const { return capability<PathCorrection>() != nullptr; }
   Status set_path_offset(const Eigen::Vector3d& offset_mm, Duration data_age);
   Status clear_path_offset();
+  // Positioner capability (one axis beside the arm); active state.
+  [[nodiscard]] bool has_positioner() const { return capability<Positioner>() != nullptr; }
+  Status move_axis(double angle_deg, double speed_deg_s);
+  Result<TimedAngle> read_axis();
+  Result<bool> axis_moving();
+  Status stop_axis();
 
  private:
   RobotLink& link() const { return static_cast<RobotLink&>(component()); }
   // The capability for `call` in the active state, or an error naming what is missing.
   template <class Capability>
   Result<Capability*> active_capability(std::string_view call, std::string_view what) const;
+  // Calls f(capability) under the instance's lock and guard, or fails as active_capability does.
+  template <class Capability, class F>
+  auto with_capability(std::string_view call, std::string_view what, F&& f)
+      -> decltype(f(std::declval<Capability&>()));
 };
 
 class SensorInstance : public Instance {

@@ -68,6 +68,9 @@ struct WorldConfig {
     std::uint16_t port = 10040;  // on 127.0.0.1; 0: any free port
     double reply_delay_ms = 0;   // simulated time does not wait; a real YRC1000 takes 15-20 ms
     double packet_loss = 0;      // probability that a request is lost
+    // A station S1 beside the arm: a positioner that turns the scene about its X axis.
+    bool positioner = false;
+    double station_pulses_per_deg = 1000;
   };
   std::optional<Controller> controller;
 };
@@ -78,6 +81,15 @@ class ArmTruth {
   virtual ~ArmTruth() = default;
   // nullopt once the arm is gone (configured down).
   [[nodiscard]] virtual std::optional<Pose> true_flange_at(Timestamp t) const = 0;
+};
+
+// The true angle of a positioner axis that turns the scene about the scene frame's X axis (a
+// pipe rotator under a pipe scene), published by whatever drives the axis.
+class PositionerTruth {
+ public:
+  virtual ~PositionerTruth() = default;
+  // nullopt once the axis is gone.
+  [[nodiscard]] virtual std::optional<double> true_axis_deg_at(Timestamp t) const = 0;
 };
 
 // The virtual head's datasheet: 1280 x 1024 px of 4.8 um, f = 8 mm, L = 55 mm, alpha = 20 deg,
@@ -103,7 +115,11 @@ class World {
   // from their next frame. Each change counts one generation up.
   void set_scene(std::shared_ptr<const world::Scene> scene);
   [[nodiscard]] std::uint64_t scene_generation() const { return generation_.load(); }
+  // Where the scene was put, with the positioner (if any) at 0 degrees.
   [[nodiscard]] const Pose& scene_pose() const { return config_.scene_pose; }
+  // Where the scene is at t: scene_pose() turned about the scene's X axis by the positioner's
+  // true angle at t (scene_pose() without a positioner).
+  [[nodiscard]] Pose scene_pose_at(Timestamp t) const;
   [[nodiscard]] const NoiseModel& noise() const { return config_.noise; }
   [[nodiscard]] std::uint64_t seed() const { return config_.seed; }
   [[nodiscard]] VirtualClock& clock() { return clock_; }
@@ -117,6 +133,10 @@ class World {
   // The true flange pose at t, or nullopt when no simulated robot is attached.
   [[nodiscard]] std::optional<Pose> true_flange_at(Timestamp t) const;
   [[nodiscard]] bool has_arm() const;
+  void attach_positioner(const PositionerTruth* axis);
+  void detach_positioner(const PositionerTruth* axis);
+  // The positioner's true angle at t, or nullopt when none is attached.
+  [[nodiscard]] std::optional<double> true_axis_deg_at(Timestamp t) const;
 
   // A seed for one named random stream (robot, sensor, ...), so that streams do not interact.
   [[nodiscard]] std::uint64_t stream_seed(std::string_view stream) const;
@@ -130,6 +150,7 @@ class World {
   std::atomic<std::uint64_t> generation_{0};
   mutable std::mutex mutex_;
   const ArmTruth* arm_ = nullptr;
+  const PositionerTruth* positioner_ = nullptr;
 };
 
 // The sensor frame a fraction s (0..1) along a scan pass, in the scene frame: origin on the pass
