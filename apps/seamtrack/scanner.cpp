@@ -78,6 +78,20 @@ Status wait_until_still(host::RobotLinkInstance& robot, Clock& clock, Duration l
                     "the robot's move", robot.id(), each_tick);
 }
 
+namespace {
+
+// Moves the flange to `target` and waits until it stands there.
+Status approach(host::RobotLinkInstance& robot, Clock& clock, const Pose& target,
+                double speed_mm_s) {
+  auto here = robot.read_pose();
+  if (!here) return here.error();
+  const double distance_mm = translation_distance_mm(here->pose, target);
+  if (Status s = robot.move_linear(target, speed_mm_s); !s) return s;
+  return wait_until_still(robot, clock, seconds(2 * distance_mm / speed_mm_s + 5));
+}
+
+}  // namespace
+
 PlannedPass plan_pass(const Pose& sensor_from, const Pose& sensor_to, const Pose& hand_eye,
                       double speed_mm_s, double run_up_mm) {
   Eigen::Vector3d travel = sensor_to.translation() - sensor_from.translation();
@@ -96,12 +110,7 @@ Result<PassScan> scan_pass(CellSession& session, const PlannedPass& pass,
   host::SensorInstance* sensor = session.cell->sensor();
   Clock& clock = *session.clock;
 
-  auto here = robot.read_pose();
-  if (!here) return here.error();
-  const double approach_mm = translation_distance_mm(here->pose, pass.flange_from);
-  if (Status s = robot.move_linear(pass.flange_from, approach_speed_mm_s); !s) return s.error();
-  if (Status s = wait_until_still(robot, clock, seconds(2 * approach_mm / approach_speed_mm_s + 5));
-      !s)
+  if (Status s = approach(robot, clock, pass.flange_from, approach_speed_mm_s); !s)
     return s.error();
 
   // Stream: one pose sample per profile, read right after it; profiles are resolved against the
@@ -180,13 +189,7 @@ Result<TurnScan> scan_turn(CellSession& session, const PlannedTurn& turn,
 
   // The arm to its still pose, then the axis to the start of the turn: one move at a time, as
   // a controller may refuse a move of one group while the other moves.
-  auto here = robot.read_pose();
-  if (!here) return here.error();
-  const double approach_mm = translation_distance_mm(here->pose, turn.flange);
-  if (Status s = robot.move_linear(turn.flange, approach_speed_mm_s); !s) return s.error();
-  if (Status s = wait_until_still(robot, clock, seconds(2 * approach_mm / approach_speed_mm_s + 5));
-      !s)
-    return s.error();
+  if (Status s = approach(robot, clock, turn.flange, approach_speed_mm_s); !s) return s.error();
   if (Status s = turn_axis_to(session, turn.from_deg, approach_speed_deg_s); !s) return s.error();
 
   PoseBufferOptions buffer_options;

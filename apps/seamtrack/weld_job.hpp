@@ -2,8 +2,9 @@
 // (docs/welding.md). The job file names the cell, the pipe (its pose in the robot base), the
 // process, the layers and the inspection level. The run, every stage journaled atomically in
 // OUT/job-state.json before the next begins:
-//   1. scan the groove all round (tangent passes, a few per section, the robot alone: a positioner
-//      is not built yet) and measure it per section (v-groove detector, the plate line);
+//   1. scan the groove all round (with the link's positioner, one turn of the pipe under the
+//      still head; else tangent passes of the robot, a few per section) and measure it per
+//      section (v-groove detector, the plate line);
 //   2. plan the layers (multilayer-fill optimiser); a plan with findings is refused here, before
 //      any welding, naming the sections;
 //   3. per layer, per bead: program the robot link (the bead's torch pose per section into
