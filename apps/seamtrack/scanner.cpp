@@ -90,6 +90,50 @@ Status approach(host::RobotLinkInstance& robot, Clock& clock, const Pose& target
   return wait_until_still(robot, clock, seconds(2 * distance_mm / speed_mm_s + 5));
 }
 
+// One motion's profiles: two samples at rest, so that the first trigger has a sample on each
+// side whatever the robot clock's offset; `start` the motion; then a profile and a sample at a
+// time until `moving` says it has ended (past `limit`: `stop`, and a timeout naming `what`); a
+// last sample after the end, so that the final triggers are inside the stream too. Profiles are
+// resolved against the samples once the motion is over.
+struct StreamedMotion {
+  std::function<Status()> start;
+  std::function<Result<bool>()> moving;
+  std::function<void()> stop;
+  Duration limit;
+  std::string_view what;
+};
+
+Result<std::vector<Profile>> stream_profiles(CellSession& session,
+                                             const std::function<Status()>& sample,
+                                             const StreamedMotion& motion) {
+  host::SensorInstance& sensor = *session.cell->sensor();
+  Clock& clock = *session.clock;
+  for (int i = 0; i < 2; ++i) {
+    if (Status s = sample(); !s) return s.error();
+    clock.sleep_for(std::chrono::milliseconds(20));
+  }
+  if (Status s = motion.start(); !s) return s.error();
+  const Timestamp deadline = clock.now() + motion.limit;
+  std::vector<Profile> profiles;
+  for (;;) {
+    auto profile = sensor.next_profile(std::chrono::seconds(1));
+    if (!profile) return profile.error();
+    profiles.push_back(std::move(*profile));
+    if (Status s = sample(); !s) return s.error();
+    auto moving = motion.moving();
+    if (!moving) return moving.error();
+    if (!*moving) break;
+    if (clock.now() > deadline) {
+      motion.stop();
+      return make_error(ErrorCode::timeout, fmt::format("{} did not end in time", motion.what),
+                        session.cell->robot().id());
+    }
+  }
+  clock.sleep_for(std::chrono::milliseconds(20));
+  if (Status s = sample(); !s) return s.error();
+  return profiles;
+}
+
 }  // namespace
 
 PlannedPass plan_pass(const Pose& sensor_from, const Pose& sensor_to, const Pose& hand_eye,
@@ -107,19 +151,15 @@ Result<PassScan> scan_pass(CellSession& session, const PlannedPass& pass,
                            double approach_speed_mm_s) {
   if (Status s = require_sensor_and_motion(session); !s) return s.error();
   host::RobotLinkInstance& robot = session.cell->robot();
-  host::SensorInstance* sensor = session.cell->sensor();
   Clock& clock = *session.clock;
 
   if (Status s = approach(robot, clock, pass.flange_from, approach_speed_mm_s); !s)
     return s.error();
 
-  // Stream: one pose sample per profile, read right after it; profiles are resolved against the
-  // buffer once the pass is over, so every trigger has samples on both sides.
   PoseBufferOptions buffer_options;
   buffer_options.capacity = 1 << 20;
   PoseBuffer buffer(buffer_options);
   PassScan scan;
-  std::vector<Profile> profiles;
   auto sample = [&]() -> Status {
     auto pose = robot.read_pose();
     if (!pose) return pose.error();
@@ -127,34 +167,16 @@ Result<PassScan> scan_pass(CellSession& session, const PlannedPass& pass,
     if (!buffer.push(*pose)) ++scan.refused_samples;
     return {};
   };
-  // Two samples at rest before the move, so that the first trigger has a sample on each side
-  // whatever the robot clock's offset.
-  for (int i = 0; i < 2; ++i) {
-    if (Status s = sample(); !s) return s.error();
-    clock.sleep_for(std::chrono::milliseconds(20));
-  }
-  if (Status s = robot.move_linear(pass.flange_to, pass.speed_mm_s); !s) return s.error();
   const double length_mm = translation_distance_mm(pass.flange_from, pass.flange_to);
-  const Timestamp deadline = clock.now() + seconds(2 * length_mm / pass.speed_mm_s + 5);
-  for (;;) {
-    auto profile = sensor->next_profile(std::chrono::seconds(1));
-    if (!profile) return profile.error();
-    profiles.push_back(std::move(*profile));
-    if (Status s = sample(); !s) return s.error();
-    auto moving = robot.is_moving();
-    if (!moving) return moving.error();
-    if (!*moving) break;
-    if (clock.now() > deadline) {
-      (void)robot.stop();
-      return make_error(ErrorCode::timeout, "the pass did not end in time", robot.id());
-    }
-  }
-  // A last sample after the end, so that the final triggers are inside the stream.
-  clock.sleep_for(std::chrono::milliseconds(20));
-  if (Status s = sample(); !s) return s.error();
+  auto profiles =
+      stream_profiles(session, sample,
+                      {[&] { return robot.move_linear(pass.flange_to, pass.speed_mm_s); },
+                       [&] { return robot.is_moving(); }, [&] { (void)robot.stop(); },
+                       seconds(2 * length_mm / pass.speed_mm_s + 5), "the pass"});
+  if (!profiles) return profiles.error();
 
-  scan.profiles.reserve(profiles.size());
-  for (Profile& p : profiles) {
+  scan.profiles.reserve(profiles->size());
+  for (Profile& p : *profiles) {
     auto flange = buffer.pose_at(p.trigger_time);
     if (!flange) {
       ++scan.unresolved;
@@ -180,7 +202,6 @@ Result<TurnScan> scan_turn(CellSession& session, const PlannedTurn& turn,
                            double approach_speed_mm_s, double approach_speed_deg_s) {
   if (Status s = require_sensor_and_motion(session); !s) return s.error();
   host::RobotLinkInstance& robot = session.cell->robot();
-  host::SensorInstance& sensor = *session.cell->sensor();
   if (!robot.has_positioner())
     return make_error(ErrorCode::invalid_argument,
                       "the robot link has no positioner (capability seamtrack.positioner.v1)",
@@ -196,7 +217,6 @@ Result<TurnScan> scan_turn(CellSession& session, const PlannedTurn& turn,
   buffer_options.capacity = 1 << 20;
   PoseBuffer poses(buffer_options);
   AngleSamples angles;
-  std::vector<Profile> profiles;
   auto sample = [&]() -> Status {
     auto pose = robot.read_pose();
     if (!pose) return pose.error();
@@ -206,33 +226,17 @@ Result<TurnScan> scan_turn(CellSession& session, const PlannedTurn& turn,
     angles.push(*angle);
     return {};
   };
-  for (int i = 0; i < 2; ++i) {
-    if (Status s = sample(); !s) return s.error();
-    clock.sleep_for(std::chrono::milliseconds(20));
-  }
-  if (Status s = robot.move_axis(turn.to_deg, turn.speed_deg_s); !s) return s.error();
-  const Timestamp deadline =
-      clock.now() + seconds(2 * std::abs(turn.to_deg - turn.from_deg) / turn.speed_deg_s + 5);
-  for (;;) {
-    auto profile = sensor.next_profile(std::chrono::seconds(1));
-    if (!profile) return profile.error();
-    profiles.push_back(std::move(*profile));
-    if (Status s = sample(); !s) return s.error();
-    auto moving = robot.axis_moving();
-    if (!moving) return moving.error();
-    if (!*moving) break;
-    if (clock.now() > deadline) {
-      (void)robot.stop_axis();
-      return make_error(ErrorCode::timeout, "the positioner's turn did not end in time",
-                        robot.id());
-    }
-  }
-  clock.sleep_for(std::chrono::milliseconds(20));
-  if (Status s = sample(); !s) return s.error();
+  auto profiles =
+      stream_profiles(session, sample,
+                      {[&] { return robot.move_axis(turn.to_deg, turn.speed_deg_s); },
+                       [&] { return robot.axis_moving(); }, [&] { (void)robot.stop_axis(); },
+                       seconds(2 * std::abs(turn.to_deg - turn.from_deg) / turn.speed_deg_s + 5),
+                       "the positioner's turn"});
+  if (!profiles) return profiles.error();
 
   TurnScan scan;
-  scan.profiles.reserve(profiles.size());
-  for (Profile& p : profiles) {
+  scan.profiles.reserve(profiles->size());
+  for (Profile& p : *profiles) {
     auto flange = poses.pose_at(p.trigger_time);
     // The angles are on the robot's clock, as the poses: the same offset applies.
     auto angle = angles.at(p.trigger_time - buffer_options.time_offset, buffer_options.max_gap);
