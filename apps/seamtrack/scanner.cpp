@@ -114,20 +114,24 @@ Result<std::vector<Profile>> stream_profiles(CellSession& session,
   }
   if (Status s = motion.start(); !s) return s.error();
   const Timestamp deadline = clock.now() + motion.limit;
+  // Whatever fails while the motion runs stops it: nothing is left moving on an error.
+  const auto failed = [&](Error e) {
+    motion.stop();
+    return e;
+  };
   std::vector<Profile> profiles;
   for (;;) {
     auto profile = sensor.next_profile(std::chrono::seconds(1));
-    if (!profile) return profile.error();
+    if (!profile) return failed(profile.error());
     profiles.push_back(std::move(*profile));
-    if (Status s = sample(); !s) return s.error();
+    if (Status s = sample(); !s) return failed(s.error());
     auto moving = motion.moving();
-    if (!moving) return moving.error();
+    if (!moving) return failed(moving.error());
     if (!*moving) break;
-    if (clock.now() > deadline) {
-      motion.stop();
-      return make_error(ErrorCode::timeout, fmt::format("{} did not end in time", motion.what),
-                        session.cell->robot().id());
-    }
+    if (clock.now() > deadline)
+      return failed(make_error(ErrorCode::timeout,
+                               fmt::format("{} did not end in time", motion.what),
+                               session.cell->robot().id()));
   }
   clock.sleep_for(std::chrono::milliseconds(20));
   if (Status s = sample(); !s) return s.error();

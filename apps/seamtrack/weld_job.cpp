@@ -470,8 +470,8 @@ Result<std::vector<Scan>> WeldRunner::acquire_by_robot() {
 // to 360 less half a section (plus the run-in) passes every section under the head once, and a
 // profile belongs to the section its axis angle is in. Its points are in the pipe frame turned by
 // that angle; the (x, r) half-plane the sections are measured in is the same in every turn of
-// it, so only the section needs the angle. The axis ends at a whole turn (the pipe frame of the
-// job again), ready to weld.
+// it, so only the section needs the angle. The axis then turns back to the whole turn it began
+// at (the pipe frame of the job again), ready to weld.
 Result<std::vector<Scan>> WeldRunner::acquire_by_positioner() {
   host::RobotLinkInstance& robot = session_.cell->robot();
   auto now = robot.read_axis();
@@ -488,7 +488,16 @@ Result<std::vector<Scan>> WeldRunner::acquire_by_positioner() {
   turn.speed_deg_s = job_.scan_speed_mm_s / geometry_.radius / kDeg;
   auto scanned = scan_turn(session_, turn);
   if (!scanned) return scanned.error();
-  if (Status s = turn_axis_to(session_, zero + 360, 60); !s) return s.error();
+  // Back to where the turn began, so that scan after scan never winds the axis up (a real
+  // station has soft limits and cables).
+  if (Status s = turn_axis_to(session_, zero, 60); !s) return s.error();
+  if (scanned->unresolved * 10 > scanned->profiles.size() + scanned->unresolved)
+    return make_error(
+        ErrorCode::unavailable,
+        fmt::format("{} of {} profiles of the turn have no pose or axis angle at "
+                    "their trigger time (gaps in the link's samples)",
+                    scanned->unresolved, scanned->profiles.size() + scanned->unresolved),
+        session_.cell->robot().id());
   std::vector<Scan> scans(job_.sections);
   for (Scan& scan : scans) scan.parameters = parameters_;
   for (std::size_t k = 0; k < scanned->profiles.size(); ++k) {

@@ -78,6 +78,7 @@ class SimulatedRobot final : public RobotLink,
     SimulatedAxisOptions axis;
     axis.max_speed_deg_s = *axis_speed;
     axis.repeatability_deg = *sigma_deg;
+    axis.seed = static_cast<std::uint64_t>(*seed);
     SimulatedArmOptions options;
     std::copy_n(home->begin(), options.home.size(), options.home.begin());
     options.max_speed_mm_s = *speed;

@@ -329,24 +329,25 @@ std::int32_t station_pulses(HsesClient& client) {
 TEST(ControllerEmulator, AStationTurnsOnPulseMovesAndReportsItsPulses) {
   Cell cell = open_cell(fast_options(), 300ms, true);
   EXPECT_EQ(station_pulses(*cell.client), 0);
-  ASSERT_TRUE(cell.client->command(station_move(9, 50)).ok());  // 9 deg at 45 deg/s: 0.2 s
+  // Moves of 2 s, so that a loaded machine still reads them mid-way.
+  ASSERT_TRUE(cell.client->command(station_move(90, 50)).ok());  // 90 deg at 45 deg/s
   EXPECT_TRUE(read_status(*cell.client).running);
-  std::this_thread::sleep_for(100ms);
+  std::this_thread::sleep_for(500ms);
   const std::int32_t halfway = station_pulses(*cell.client);
-  EXPECT_GT(halfway, 1500);
-  EXPECT_LT(halfway, 8500);
+  EXPECT_GT(halfway, 5000);
+  EXPECT_LT(halfway, 85000);
   // One move at a time, of the arm or the station.
   expect_refused(cell.client->command(move_to({50, 0, 400, 180, 0, 0})),
                  added_status::manipulator_operating);
-  wait_until_still(*cell.client);
-  EXPECT_EQ(station_pulses(*cell.client), 9000);
+  wait_until_still(*cell.client, 5s);
+  EXPECT_EQ(station_pulses(*cell.client), 90000);
   EXPECT_FALSE(read_status(*cell.client).running);
   // Back past zero, and a hold stops it where it is.
-  ASSERT_TRUE(cell.client->command(station_move(-90, 100)).ok());
-  std::this_thread::sleep_for(100ms);
+  ASSERT_TRUE(cell.client->command(station_move(-90, 100)).ok());  // 180 deg at 90 deg/s
+  std::this_thread::sleep_for(200ms);
   ASSERT_TRUE(cell.client->command(SwitchCommand{Switch::hold, true}).ok());
   const std::int32_t held = station_pulses(*cell.client);
-  EXPECT_LT(held, 9000);
+  EXPECT_LT(held, 90000);
   EXPECT_GT(held, -90000);
   std::this_thread::sleep_for(50ms);
   EXPECT_EQ(station_pulses(*cell.client), held);
@@ -355,9 +356,11 @@ TEST(ControllerEmulator, AStationTurnsOnPulseMovesAndReportsItsPulses) {
 TEST(ControllerEmulator, StationMovesAreCheckedAndNeedAStation) {
   Cell cell = open_cell(fast_options(), 300ms, true);
   PulseMove both = station_move(10, 10);
-  both.robot_group = 1;  // robot and station in one move
+  both.robot_group = 1;  // robot and station in one move: the codec refuses to send it
   const Status s = cell.client->command(both);
-  ASSERT_FALSE(s.ok());  // the codec's rule: exactly one group (B008)
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("exactly one must be set"), std::string::npos)
+      << s.error().message;
   PulseMove s2 = station_move(10, 10);
   s2.station_group = 2;
   expect_refused(cell.client->command(s2), added_status::incorrect_control_group);

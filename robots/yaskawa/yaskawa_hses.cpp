@@ -148,6 +148,7 @@ class YaskawaHses final : public RobotLink,
                s.remote ? "on" : "off", s.servo_on ? "on" : "off", s.alarm ? ", ALARM" : "",
                s.hold_pendant || s.hold_external || s.hold_command ? ", held" : "");
     link_lost_ = false;
+    station_target_.reset();
     if (stream_rate_hz_ > 0) return start_streaming(stream_rate_hz_);
     return {};
   }
@@ -188,21 +189,7 @@ class YaskawaHses final : public RobotLink,
     move.speed = {SpeedClass::linear, speed_mm_s};
     move.frame = MoveFrame::base;
     move.target = to_yaskawa(target);
-    const Status sent = client_->command(move);
-    if (sent || sent.error().code != ErrorCode::timeout) return sent;
-    // The move may or may not have been accepted: never sent again blindly. It counts as
-    // accepted only if the controller now says it is running.
-    auto status = client_->read(StatusRead{});
-    if (status && status->value.running) {
-      log().warn("the move's reply was lost; the controller reports it running: accepted");
-      return {};
-    }
-    return make_error(
-        ErrorCode::timeout,
-        fmt::format("{}; the status read afterwards {}: the move is not confirmed, "
-                    "and not sent again",
-                    sent.error().message, status ? "shows no motion" : "got no reply either"),
-        "hses");
+    return confirmed(client_->command(move), "move");
   }
 
   Result<bool> is_moving() override {
@@ -377,7 +364,7 @@ class YaskawaHses final : public RobotLink,
     move.station_group = station_;
     move.speed = {SpeedClass::joint, 100 * speed_deg_s / station_full_speed_deg_s_};
     move.station_axes[0] = static_cast<std::int32_t>(pulses);
-    if (Status s = client_->command(move); !s) return s;
+    if (Status s = confirmed(client_->command(move), "axis move"); !s) return s;
     station_target_ = static_cast<std::int32_t>(pulses);
     return {};
   }
@@ -389,17 +376,23 @@ class YaskawaHses final : public RobotLink,
   }
 
   // The running bit covers every group: the axis moves while the controller runs and the axis is
-  // short of its last target (a stop or a hold leaves it short, with the bit clear).
+  // short of its last target by more than 0.01 deg (a stop leaves it short with the bit clear,
+  // and forgets the target; a read's noise is well inside 0.01 deg).
   Result<bool> axis_moving() override {
+    if (!station_target_) return false;  // no axis move since the last stop
     auto running = is_moving();
-    if (!running || !*running || !station_target_) return running;
+    if (!running || !*running) return running;
     auto position = read_station();
     if (!position) return std::move(position).error();
-    return std::abs(position->second - double(*station_target_)) > 1;
+    return std::abs(position->second - double(*station_target_)) >
+           std::max(1.0, 0.01 * station_pulses_per_deg_);
   }
 
   // A hold stops the station as it stops the arm.
-  Status stop_axis() override { return stop(); }
+  Status stop_axis() override {
+    station_target_.reset();
+    return stop();
+  }
 
   void* query_capability(std::string_view id) noexcept override {
     if (id == PathCorrection::capability_id && shift_variable_ < 0) return nullptr;
@@ -464,6 +457,23 @@ class YaskawaHses final : public RobotLink,
           ErrorCode::invalid_argument,
           fmt::format("variable index {} is outside [{}, {}]", index, lowest, highest));
     return {};
+  }
+
+  // A move whose reply was lost may or may not have been accepted: it is never sent again
+  // blindly, and counts as accepted only if the controller now says it is running.
+  Status confirmed(const Status& sent, std::string_view what) {
+    if (sent || sent.error().code != ErrorCode::timeout) return sent;
+    auto status = client_->read(StatusRead{});
+    if (status && status->value.running) {
+      log().warn("the {}'s reply was lost; the controller reports it running: accepted", what);
+      return {};
+    }
+    return make_error(
+        ErrorCode::timeout,
+        fmt::format("{}; the status read afterwards {}: the {} is not confirmed, and not sent "
+                    "again",
+                    sent.error().message, status ? "shows no motion" : "got no reply either", what),
+        "hses");
   }
 
   Error link_lost_error() const {

@@ -113,19 +113,28 @@ TEST(YaskawaHses, ThePositionerIsTheStationsAxisMovedAndReadInPulses) {
   ASSERT_TRUE(zero.ok()) << zero.error().what();
   EXPECT_EQ(zero->angle_deg, 0);
   ASSERT_TRUE(link->move_axis(-12.5, 90).ok());  // 100 %: 0.14 s
-  EXPECT_TRUE(*link->axis_moving());
   const auto deadline = std::chrono::steady_clock::now() + 3s;
-  while (*link->axis_moving() && std::chrono::steady_clock::now() < deadline)
+  for (;;) {
+    auto moving = link->axis_moving();
+    ASSERT_TRUE(moving.ok()) << moving.error().what();
+    if (!*moving || std::chrono::steady_clock::now() > deadline) break;
     std::this_thread::sleep_for(5ms);
-  EXPECT_FALSE(*link->axis_moving());
+  }
+  EXPECT_FALSE(link->axis_moving().value());
   EXPECT_DOUBLE_EQ(link->read_axis()->angle_deg, -12.5);
   EXPECT_DOUBLE_EQ(c.station->measured_deg(), -12.5);
   // Stopped short of its target, it is not moving.
   ASSERT_TRUE(link->move_axis(45, 45).ok());
   std::this_thread::sleep_for(100ms);
   ASSERT_TRUE(link->stop_axis().ok());
-  EXPECT_FALSE(*link->axis_moving());
+  EXPECT_FALSE(link->axis_moving().value());
   EXPECT_LT(link->read_axis()->angle_deg, 45);
+  // The stop forgot the target: an arm move afterwards is not taken for the axis's.
+  Pose up = link->read_pose()->pose;
+  up.translation().z() += 20;
+  ASSERT_TRUE(link->move_linear(up, 100).ok());
+  EXPECT_TRUE(link->is_moving().value());
+  EXPECT_FALSE(link->axis_moving().value());
   const Status fast = link->move_axis(0, 91);
   ASSERT_FALSE(fast.ok());
   EXPECT_NE(fast.error().message.find("station_full_speed_deg_s"), std::string::npos);

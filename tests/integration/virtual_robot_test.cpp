@@ -133,12 +133,6 @@ TEST(SimulatedRobotInAWorld, PathCorrectionShiftsTheTrueFlangeAndRefusesBeyondIt
                   .isApprox(before.translation()));
 }
 
-}  // namespace
-}  // namespace seamtrack::host
-
-namespace seamtrack::host {
-namespace {
-
 TEST(SimulatedRobotInAWorld, APositionerTurnsTheSceneAboutItsXAxisOnSimulatedTime) {
   NoiseModel noise;
   noise.robot_report_deg = 0.01;

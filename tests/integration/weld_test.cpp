@@ -104,6 +104,45 @@ TEST_F(Weld, AnOutOfToleranceGrooveIsRefusedBeforeWelding) {
   EXPECT_TRUE(has(again.err, "refused before welding: nothing to resume")) << again.err;
 }
 
+// The groove's widest and narrowest sections where the scene has them, by either way of scanning:
+// the out-of-tolerance groove turned by 90 deg (0.5 mm at phi = 270 deg, 7.5 mm at 90 deg) is
+// refused for section 6 alone. A section assignment mirrored or turned the wrong way would name
+// section 2 (the scene's own groove is symmetric about phi = 0, which cannot tell).
+TEST_F(Weld, TheSectionsAreWhereTheGrooveIs) {
+  std::string scene = slurp(kSourceDir / "data" / "scenes" / "v-groove-pipe-out-of-tolerance.yaml");
+  const auto replace = [](std::string& text, const std::string& from, const std::string& to) {
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  };
+  replace(scene, "amplitude_mm: 3.5, phase_deg: 0}", "amplitude_mm: 3.5, phase_deg: 90}");
+  std::ofstream(dir_ / "turned.yaml") << scene;
+  const std::string cell_text =
+      slurp(kSourceDir / "examples" / "cells" / "weld-pipe-out-of-tolerance.yaml");
+  const std::string job_text =
+      slurp(kSourceDir / "examples" / "jobs" / "weld-pipe-out-of-tolerance.yaml");
+  for (const bool positioner : {false, true}) {
+    const std::string name = positioner ? "positioner" : "robot";
+    std::string cell = cell_text, job = job_text;
+    replace(cell, "scene: v-groove-pipe-out-of-tolerance",
+            "scene: " + (dir_ / "turned.yaml").string());
+    if (positioner)
+      replace(cell, "plugin: simulated-robot }",
+              "plugin: simulated-robot, params: { positioner: true } }");
+    std::ofstream(dir_ / (name + "-cell.yaml")) << cell;
+    replace(job, "cell: ../cells/weld-pipe-out-of-tolerance.yaml", "cell: " + name + "-cell.yaml");
+    std::ofstream(dir_ / (name + "-job.yaml")) << job;
+    const auto r =
+        run_in(dir_, "weld " + name + "-job.yaml --out " + name + " --json " + name + ".json");
+    EXPECT_EQ(r.code, 1) << r.out << r.err;
+    const json w = read(name + ".json");
+    EXPECT_EQ(w["scanned_by"], name);
+    EXPECT_TRUE(has(w["message"].get<std::string>(), "section 6 (270 deg)")) << w["message"];
+    ASSERT_FALSE(w["findings"].empty()) << name;
+    for (const json& f : w["findings"]) EXPECT_EQ(f["section"], 6) << name << ": " << f;
+  }
+}
+
 // Killed in the second layer (13 bead sections in: the first layer's 9 and 4 of the second's),
 // the job resumes from the journal and ends with the same final geometry as a run that was never
 // interrupted (within the scans' noise: the resumed process scans with fresh noise). This job

@@ -22,14 +22,16 @@ class Positioner {
   virtual ~Positioner() = default;
 
   // Starts a move of the axis to the absolute `angle_deg` at `speed_deg_s`, returning once the
-  // controller has accepted it. A new axis move while one runs is refused; the arm's moves are
-  // independent of it (both may run at once).
+  // controller has accepted it. A new axis move while one runs is refused. Whether the arm may
+  // move at the same time is the link's: a controller may take one move at a time of either
+  // (the Yaskawa link: 2050), and its stop may stop both; callers that need both move them one
+  // after the other.
   virtual Status move_axis(double angle_deg, double speed_deg_s) = 0;
   // The axis angle as the controller measures it now, with its time stamp.
   virtual Result<TimedAngle> read_axis() = 0;
   // Whether the last accepted axis move is still running.
   virtual Result<bool> axis_moving() = 0;
-  // Stops the axis where it is and drops its move.
+  // Stops the axis where it is and drops its move (on some links, the arm's too).
   virtual Status stop_axis() = 0;
 };
 
