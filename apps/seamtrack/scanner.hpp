@@ -39,8 +39,14 @@ struct PassScan {
   std::size_t unresolved = 0;       // profiles dropped: no pose at their trigger time (a gap)
 };
 
+// Half-width of the local fit through the pose samples that gives each profile of a pass its
+// flange pose (PoseBufferOptions::smoothing). At 30 to 50 mm/s it spans 6 to 10 mm of travel, and
+// about 40 samples, over which the constant-speed part of a linear move is a straight line.
+inline constexpr Duration kPassPoseSmoothing = std::chrono::milliseconds(100);
+
 // Approaches the start at `approach_speed_mm_s`, then scans. Needs a sensor and a robot link with
-// the motion capability.
+// the motion capability. Each profile's pose comes from the pose samples within
+// kPassPoseSmoothing of its trigger time.
 Result<PassScan> scan_pass(CellSession& session, const PlannedPass& pass,
                            double approach_speed_mm_s = 150.0);
 

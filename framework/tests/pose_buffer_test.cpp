@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <random>
 #include <thread>
 #include <vector>
 
@@ -31,11 +32,12 @@ TEST(PoseBufferOptions, DefaultsAreValidAndBrokenFieldsAreNamed) {
   o.capacity = 1;
   o.max_gap = Duration::zero();
   o.max_extrapolation = -1ms;
+  o.smoothing = -1ms;
   const Status s = o.validate();
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.error().message,
             "capacity = 1: must be >= 2; max_gap_ms = 0: must be > 0; max_extrapolation_ms = -1: "
-            "must be >= 0");
+            "must be >= 0; smoothing_ms = -1: must be >= 0");
 }
 
 TEST(PoseBuffer, InterpolatesBetweenSamples) {
@@ -107,6 +109,83 @@ TEST(PoseBuffer, RefusesSamplesOutOfOrderAndNonFinitePoses) {
   bad.translation().x() = NAN;
   EXPECT_EQ(buffer.push({kT0 + 1ms, bad}).error().code, ErrorCode::invalid_argument);
   EXPECT_EQ(buffer.size(), 1u);
+}
+
+// Accelerating along X at 500 mm/s^2 from 20 mm/s while turning about Z at 10 deg/s.
+Pose accelerating(Duration since_t0) {
+  const double s = static_cast<double>(since_t0.count()) * 1e-9;
+  return pose_from_yaskawa({20.0 * s + 250.0 * s * s, 5.0, 300.0, 180.0, 0.0, 10.0 * s});
+}
+
+TEST(PoseBuffer, SmoothingPassesAnAcceleratingMotionUnbiased) {
+  PoseBufferOptions o;
+  o.smoothing = 40ms;
+  PoseBuffer buffer(o);
+  for (int i = 0; i < 100; ++i)
+    ASSERT_TRUE(buffer.push({kT0 + i * 4ms, accelerating(i * 4ms)}).ok());
+  // A quadratic path is fitted exactly; plain interpolation would cut its curve by a^2 dt / 8.
+  for (Duration t : {Duration(10ms), Duration(123456us), Duration(200ms), Duration(381ms)}) {
+    auto p = buffer.pose_at(kT0 + t);
+    ASSERT_TRUE(p.ok()) << p.error().what();
+    EXPECT_LT((p->translation() - accelerating(t).translation()).norm(), 1e-9);
+    EXPECT_TRUE(p->linear().isApprox(accelerating(t).linear(), 1e-9));
+  }
+}
+
+TEST(PoseBuffer, SmoothingAveragesTheNoiseOfReportedPosesAndTheirStamps) {
+  // 250 Hz, each reported position off by 0.05 mm per axis and each stamp by 2 ms (the virtual
+  // cell's paper noise): at 100 mm/s the stamp alone is 0.2 mm along the travel.
+  std::mt19937 random(3);
+  std::normal_distribution<double> position(0.0, 0.05), stamp_ms(0.0, 2.0);
+  PoseBufferOptions plain_options;
+  plain_options.capacity = 1000;
+  PoseBufferOptions smooth_options = plain_options;
+  smooth_options.smoothing = 100ms;
+  PoseBuffer plain(plain_options), smooth(smooth_options);
+  Timestamp last = kT0 - 1ms;
+  for (int i = 0; i < 500; ++i) {
+    const Duration at = i * 4ms;
+    Pose reported = truth(at);
+    reported.translation() += Eigen::Vector3d(position(random), position(random), position(random));
+    Timestamp stamped = kT0 + at + std::chrono::microseconds(std::lround(1000 * stamp_ms(random)));
+    if (stamped <= last) stamped = last + 1us;  // stamps stay in order
+    last = stamped;
+    ASSERT_TRUE(plain.push({stamped, reported}).ok());
+    ASSERT_TRUE(smooth.push({stamped, reported}).ok());
+  }
+  double plain_sum = 0, smooth_sum = 0;
+  int n = 0;
+  for (Duration t = 300ms; t < 1700ms; t += 1ms, ++n) {
+    const Eigen::Vector3d exact = truth(t).translation();
+    plain_sum += (plain.pose_at(kT0 + t)->translation() - exact).squaredNorm();
+    smooth_sum += (smooth.pose_at(kT0 + t)->translation() - exact).squaredNorm();
+  }
+  const double plain_rms = std::sqrt(plain_sum / n), smooth_rms = std::sqrt(smooth_sum / n);
+  // 50 samples within +-100 ms: the quadratic fit's noise at its centre is 1.5 / sqrt(50) of
+  // one sample's.
+  EXPECT_GT(plain_rms, 0.15);
+  EXPECT_LT(smooth_rms, 0.3 * plain_rms) << plain_rms << " " << smooth_rms;
+}
+
+TEST(PoseBuffer, SmoothingFallsBackToInterpolationAtTheEndsAndAcrossGaps) {
+  PoseBufferOptions o;
+  o.smoothing = 40ms;
+  PoseBuffer buffer(o);
+  PoseBuffer plain;
+  for (int i = 0; i < 100; ++i) {
+    // Off the straight path by a zigzag, so that a fit and an interpolation differ.
+    Pose p = truth(i * 4ms);
+    p.translation().y() += (i % 2 ? 0.1 : -0.1);
+    const Timestamp at = kT0 + i * 4ms + (i >= 50 ? 100ms : Duration::zero());  // a gap after 49
+    ASSERT_TRUE(buffer.push({at, p}).ok());
+    ASSERT_TRUE(plain.push({at, p}).ok());
+  }
+  // Two samples after t before the end of the stream, and before the gap: interpolated.
+  for (Duration t : {Duration(391ms + 100ms), Duration(190ms)})
+    EXPECT_TRUE(buffer.pose_at(kT0 + t)->isApprox(*plain.pose_at(kT0 + t), 1e-12));
+  // In the middle of the first run the fit smooths the zigzag out.
+  EXPECT_NEAR(buffer.pose_at(kT0 + 102ms)->translation().y(), 5.0, 0.01);
+  EXPECT_NEAR(plain.pose_at(kT0 + 100ms)->translation().y(), 5.1, 1e-9);
 }
 
 TEST(PoseBuffer, OneProducerAndSeveralReadersSeeConsistentPoses) {

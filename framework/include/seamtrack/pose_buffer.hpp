@@ -10,6 +10,13 @@
 // the two are more than `max_gap` apart (a hole in the stream: refused, never bridged). After the
 // newest sample it is extrapolated at the last velocity for at most `max_extrapolation`; before the
 // oldest sample still kept it is refused.
+//
+// With a `smoothing` window, a pose between samples is instead a local quadratic fit (position and
+// rotation vector against time, Savitzky-Golay style) through every sample within the window on
+// either side: white noise of the reported poses and of their time stamps averages out, while a
+// motion whose acceleration changes slowly against the window passes unbiased. For resolving a
+// recorded pass after it ended (the window needs samples after the trigger); a real-time reader
+// leaves it off.
 #pragma once
 
 #include <chrono>
@@ -32,6 +39,9 @@ struct PoseBufferOptions {
   Duration max_extrapolation = std::chrono::milliseconds(10);
   // Camera time minus robot time for the same instant (the constant latency between the clocks).
   Duration time_offset = Duration::zero();
+  // Half-width of the local fit (0: plain interpolation). Where fewer than 3 samples lie on
+  // either side within it (the ends of the stream, a gap), the pose is interpolated.
+  Duration smoothing = Duration::zero();
 
   [[nodiscard]] Status validate() const;
 };

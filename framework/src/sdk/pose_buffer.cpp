@@ -29,6 +29,46 @@ Pose extrapolate(const Pose& a, const Pose& b, double s) {
   return p;
 }
 
+// The local quadratic fit about t (see the header) through the samples within `window` of it,
+// without crossing a gap; `interpolated` (the pose at t between its neighbours) when either side
+// has fewer than three samples. `after` is the first sample later than t.
+Pose smoothed(const std::deque<TimedPose>& samples, std::deque<TimedPose>::const_iterator after,
+              Timestamp t, Duration window, Duration max_gap, const Pose& interpolated) {
+  auto first = after - 1, last = after;
+  while (first != samples.begin() && t - (first - 1)->time <= window &&
+         first->time - (first - 1)->time <= max_gap)
+    --first;
+  while (last + 1 != samples.end() && (last + 1)->time - t <= window &&
+         (last + 1)->time - last->time <= max_gap)
+    ++last;
+  if (after - first < 3 || last - after < 2) return interpolated;
+  // Offsets from the interpolated pose: small, so rotation vectors add.
+  const Eigen::Matrix3d r0 = interpolated.linear();
+  const Eigen::Vector3d x0 = interpolated.translation();
+  const double scale = static_cast<double>(window.count());
+  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+  Eigen::Matrix<double, 3, 6> rhs = Eigen::Matrix<double, 3, 6>::Zero();
+  for (auto it = first; it != last + 1; ++it) {
+    const double tau = static_cast<double>((it->time - t).count()) / scale;
+    const Eigen::Vector3d basis(1, tau, tau * tau);
+    const Eigen::AngleAxisd turn(r0.transpose() * it->pose.linear());
+    Eigen::Matrix<double, 1, 6> y;
+    y << (it->pose.translation() - x0).transpose(), (turn.angle() * turn.axis()).transpose();
+    normal += basis * basis.transpose();
+    rhs += basis * y;
+  }
+  const Eigen::Matrix<double, 3, 6> fit = normal.ldlt().solve(rhs);
+  if (!fit.allFinite()) return interpolated;
+  const Eigen::Vector3d position = fit.row(0).head<3>().transpose();
+  const Eigen::Vector3d rotation = fit.row(0).tail<3>().transpose();
+  Pose p = Pose::Identity();
+  p.translation() = x0 + position;
+  p.linear() = rotation.norm() > 0
+                   ? Eigen::Matrix3d(r0 * Eigen::AngleAxisd(rotation.norm(), rotation.normalized()))
+                   : r0;
+  return p;
+}
+
 }  // namespace
 
 Status PoseBufferOptions::validate() const {
@@ -36,6 +76,7 @@ Status PoseBufferOptions::validate() const {
   check.at_least("capacity", static_cast<double>(capacity), 2);
   check.positive("max_gap_ms", ms(max_gap));
   check.non_negative("max_extrapolation_ms", ms(max_extrapolation));
+  check.non_negative("smoothing_ms", ms(smoothing));
   return check.status();
 }
 
@@ -98,8 +139,11 @@ Result<Pose> PoseBuffer::pose_at(Timestamp trigger_time) const {
         fmt::format("t = {:.6f} s falls in a gap of {:.1f} ms in the pose stream (more "
                     "than {:.1f} ms): not interpolated",
                     t.seconds(), ms(span), ms(options_.max_gap)));
-  return interpolate(a.pose, b.pose,
-                     static_cast<double>((t - a.time).count()) / static_cast<double>(span.count()));
+  const Pose between =
+      interpolate(a.pose, b.pose,
+                  static_cast<double>((t - a.time).count()) / static_cast<double>(span.count()));
+  if (options_.smoothing <= Duration::zero()) return between;
+  return smoothed(samples_, after, t, options_.smoothing, options_.max_gap, between);
 }
 
 std::size_t PoseBuffer::size() const {
