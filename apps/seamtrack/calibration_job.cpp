@@ -377,8 +377,11 @@ Result<CalibrationSetup> prepare_calibration(CellSession& session,
   std::vector<PoseScan>& scans = setup.scans;
   for (std::size_t i = 0; i < plan.size(); ++i) {
     const PlannedPose& pose = plan[i];
-    const PlannedPass pass = plan_pass(plate_pose * pose.sensor_from, plate_pose * pose.sensor_to,
-                                       hand_eye, settings.speed_mm_s);
+    PlannedPass pass = plan_pass(plate_pose * pose.sensor_from, plate_pose * pose.sensor_to,
+                                 hand_eye, settings.speed_mm_s);
+    // The reported poses' noise and their stamps' jitter average out over the samples on both
+    // sides (docs/calibration.md: hold-out Z 0.0325 -> 0.0275 mm over seeds 1-10).
+    pass.pose_smoothing = kCalibrationPoseSmoothing;
     auto scanned = scan_pass(session, pass);
     if (!scanned) return scanned.error();
     PoseScan& s = scans.emplace_back();

@@ -168,6 +168,10 @@ Result<json> validate_lap_seam(CellSession& session, const model::Parameters& p,
     Eigen::Vector2d accuracy = Eigen::Vector2d::Zero(), scatter = Eigen::Vector2d::Zero(),
                     truth = Eigen::Vector2d::Zero();
     int n = 0;
+    // Each repeat's mean over the same bins, of this pose and of REF: what a repeat shares along
+    // its whole pass (the robot's positioning error of that move), for the standard error.
+    std::vector<Eigen::Vector2d> pass_mean(static_cast<std::size_t>(o.repeats) * 2,
+                                           Eigen::Vector2d::Zero());
     for (std::size_t b = 0; b < bins; ++b) {
       const auto pose = bin_stats(i, b);
       const auto ref = bin_stats(0, b);
@@ -175,6 +179,10 @@ Result<json> validate_lap_seam(CellSession& session, const model::Parameters& p,
       accuracy += pose->first - ref->first;
       scatter += pose->second;
       truth += pose->first;
+      for (std::size_t r = 0; r < static_cast<std::size_t>(o.repeats); ++r) {
+        pass_mean[2 * r] += *found[i][r][b].mean();
+        pass_mean[2 * r + 1] += *found[0][r][b].mean();
+      }
       ++n;
     }
     if (n == 0)
@@ -183,6 +191,22 @@ Result<json> validate_lap_seam(CellSession& session, const model::Parameters& p,
                                     "and in REF's ({} edges in {} profiles)",
                                     poses[i].name, edges[i], profiles[i]));
     accuracy /= n, scatter /= n, truth /= n;
+    // The standard error of the accuracy: the variance of a mean of `repeats` passes, of this
+    // pose and of REF's (the same passes for REF itself: zero).
+    Eigen::Vector2d se = Eigen::Vector2d::Zero();
+    if (i != 0) {
+      for (int side = 0; side < 2; ++side) {
+        Eigen::Vector2d sum = Eigen::Vector2d::Zero(), sq = Eigen::Vector2d::Zero();
+        for (std::size_t r = 0; r < static_cast<std::size_t>(o.repeats); ++r) {
+          const Eigen::Vector2d m = pass_mean[2 * r + std::size_t(side)] / n;
+          sum += m, sq += m.cwiseProduct(m);
+        }
+        const double k = o.repeats;
+        const Eigen::Vector2d mean = sum / k;
+        se += ((sq - k * mean.cwiseProduct(mean)) / (k - 1)).cwiseMax(0.0) / k;
+      }
+      se = se.cwiseSqrt();
+    }
     report::PoseAccuracy a{poses[i].name, accuracy.x(), accuracy.y(), scatter.x(), scatter.y()};
     plotted.push_back(a);
     const bool ok =
@@ -191,6 +215,8 @@ Result<json> validate_lap_seam(CellSession& session, const model::Parameters& p,
     pose_reports.push_back({{"name", a.name},
                             {"accuracy_y_mm", a.accuracy_y_mm},
                             {"accuracy_z_mm", a.accuracy_z_mm},
+                            {"accuracy_y_se_mm", se.x()},
+                            {"accuracy_z_se_mm", se.y()},
                             {"repeatability_y_mm", a.repeatability_y_mm},
                             {"repeatability_z_mm", a.repeatability_z_mm},
                             {"profiles", profiles[i]},
@@ -201,14 +227,18 @@ Result<json> validate_lap_seam(CellSession& session, const model::Parameters& p,
                             {"truth_error_z_mm", truth.y()},
                             {"within_targets", ok}});
   }
-  out.say("{:<5} {:>13} {:>13} {:>13} {:>13} {:>11} {:>11}", "pose", "accuracy Y", "accuracy Z",
-          "repeat. Y", "repeat. Z", "truth Y", "truth Z");
+  // The accuracy's standard error (±) is the robot's: each pass carries one positioning error.
+  out.say("{:<5} {:>22} {:>22} {:>13} {:>13} {:>11} {:>11}", "pose", "accuracy Y (± s.e.)",
+          "accuracy Z (± s.e.)", "repeat. Y", "repeat. Z", "truth Y", "truth Z");
   for (const json& r : pose_reports)
-    out.say("{:<5} {:>10.4f} mm {:>10.4f} mm {:>10.4f} mm {:>10.4f} mm {:>8.4f} mm {:>8.4f} mm",
-            r["name"].get<std::string>(), r["accuracy_y_mm"].get<double>(),
-            r["accuracy_z_mm"].get<double>(), r["repeatability_y_mm"].get<double>(),
-            r["repeatability_z_mm"].get<double>(), r["truth_error_y_mm"].get<double>(),
-            r["truth_error_z_mm"].get<double>());
+    out.say(
+        "{:<5} {:>8.4f} ± {:.4f} mm {:>8.4f} ± {:.4f} mm {:>10.4f} mm {:>10.4f} mm {:>8.4f} mm "
+        "{:>8.4f} mm",
+        r["name"].get<std::string>(), r["accuracy_y_mm"].get<double>(),
+        r["accuracy_y_se_mm"].get<double>(), r["accuracy_z_mm"].get<double>(),
+        r["accuracy_z_se_mm"].get<double>(), r["repeatability_y_mm"].get<double>(),
+        r["repeatability_z_mm"].get<double>(), r["truth_error_y_mm"].get<double>(),
+        r["truth_error_z_mm"].get<double>());
   const fs::path plot = out_dir / "lap-seam-validation.png";
   if (Status s = report::write_pose_accuracy_png(plot, plotted, o.target_y_mm, o.target_z_mm); !s)
     return s.error();

@@ -29,7 +29,8 @@ struct LapValidationOptions {
 
 // Runs the experiment and writes `out_dir`/lap-seam-validation.png (Fig. 6) and
 // `out_dir`/lap-seam-edges.csv (every edge point). JSON: poses (name, accuracy_y_mm,
-// accuracy_z_mm, repeatability_y_mm, repeatability_z_mm, profiles, edges, mean_confidence, and
+// accuracy_z_mm, their standard errors accuracy_y_se_mm and accuracy_z_se_mm from the scatter of
+// the passes' means, repeatability_y_mm, repeatability_z_mm, profiles, edges, mean_confidence, and
 // on the virtual cell truth_error_y_mm, truth_error_z_mm), targets, passed, plot, csv, seconds.
 Result<nlohmann::json> validate_lap_seam(CellSession& session, const model::Parameters& p,
                                          const std::string& calibration_name,

@@ -163,9 +163,8 @@ Result<PassScan> scan_pass(CellSession& session, const PlannedPass& pass,
   PoseBufferOptions buffer_options;
   buffer_options.capacity = 1 << 20;
   // A pass is resolved after it ended, so each profile's pose can be fitted through the samples
-  // on both sides of it: the reported poses' noise and their stamps' jitter average out
-  // (docs/calibration.md, "Pose smoothing": hold-out Z 0.026 -> 0.019 mm).
-  buffer_options.smoothing = kPassPoseSmoothing;
+  // on both sides of it (docs/calibration.md, "What the hold-out error is made of").
+  buffer_options.smoothing = pass.pose_smoothing;
   PoseBuffer buffer(buffer_options);
   PassScan scan;
   auto sample = [&]() -> Status {

@@ -20,6 +20,9 @@ Status wait_until_still(host::RobotLinkInstance& robot, Clock& clock, Duration l
 struct PlannedPass {
   Pose flange_from, flange_to;  // base frame
   double speed_mm_s = 30;
+  // Each profile's pose from a local fit through the pose samples within this of its trigger
+  // time (0: interpolated between its two neighbours).
+  Duration pose_smoothing = Duration::zero();
 };
 
 // The flange poses that put the sensor frame at `sensor_from` and `sensor_to` (base frame), with
@@ -39,14 +42,14 @@ struct PassScan {
   std::size_t unresolved = 0;       // profiles dropped: no pose at their trigger time (a gap)
 };
 
-// Half-width of the local fit through the pose samples that gives each profile of a pass its
-// flange pose (PoseBufferOptions::smoothing). At 30 to 50 mm/s it spans 6 to 10 mm of travel, and
-// about 40 samples, over which the constant-speed part of a linear move is a straight line.
-inline constexpr Duration kPassPoseSmoothing = std::chrono::milliseconds(100);
+// Half-width of the local fit through the pose samples that gives each profile of a calibration
+// pass its flange pose (PlannedPass::pose_smoothing, PoseBufferOptions::smoothing). At 30 mm/s it
+// spans 3 mm of travel and about 20 samples either side, over which the constant-speed part of a
+// linear move is a straight line.
+inline constexpr Duration kCalibrationPoseSmoothing = std::chrono::milliseconds(100);
 
 // Approaches the start at `approach_speed_mm_s`, then scans. Needs a sensor and a robot link with
-// the motion capability. Each profile's pose comes from the pose samples within
-// kPassPoseSmoothing of its trigger time.
+// the motion capability.
 Result<PassScan> scan_pass(CellSession& session, const PlannedPass& pass,
                            double approach_speed_mm_s = 150.0);
 

@@ -124,7 +124,7 @@ TEST(PoseBuffer, SmoothingPassesAnAcceleratingMotionUnbiased) {
   for (int i = 0; i < 100; ++i)
     ASSERT_TRUE(buffer.push({kT0 + i * 4ms, accelerating(i * 4ms)}).ok());
   // A quadratic path is fitted exactly; plain interpolation would cut its curve by a^2 dt / 8.
-  for (Duration t : {Duration(10ms), Duration(123456us), Duration(200ms), Duration(381ms)}) {
+  for (Duration t : {Duration(20ms), Duration(123456us), Duration(200ms), Duration(381ms)}) {
     auto p = buffer.pose_at(kT0 + t);
     ASSERT_TRUE(p.ok()) << p.error().what();
     EXPECT_LT((p->translation() - accelerating(t).translation()).norm(), 1e-9);
@@ -165,6 +165,36 @@ TEST(PoseBuffer, SmoothingAveragesTheNoiseOfReportedPosesAndTheirStamps) {
   // one sample's.
   EXPECT_GT(plain_rms, 0.15);
   EXPECT_LT(smooth_rms, 0.3 * plain_rms) << plain_rms << " " << smooth_rms;
+}
+
+TEST(PoseBuffer, SmoothingDoesNotRoundOffAStart) {
+  // At rest, then at 50 mm/s from 200 ms on (a move without a ramp), with 0.02 mm of noise: a
+  // quadratic across the start would cut the corner by about 0.09 v w = 0.45 mm at the start.
+  std::mt19937 random(5);
+  std::normal_distribution<double> noise(0.0, 0.02);
+  PoseBufferOptions o;
+  o.smoothing = 100ms;
+  PoseBuffer buffer(o);
+  auto x_at = [](double s) { return s < 0.2 ? 0.0 : 50.0 * (s - 0.2); };
+  for (int i = 0; i < 200; ++i) {
+    Pose p = pose_from_yaskawa({x_at(0.004 * i) + noise(random), 5.0, 300.0, 180.0, 0.0, 0.0});
+    ASSERT_TRUE(buffer.push({kT0 + i * 4ms, p}).ok());
+  }
+  double worst_near = 0;
+  for (Duration t = 150ms; t <= 250ms; t += 1ms) {
+    const double s = static_cast<double>(t.count()) * 1e-9;
+    worst_near =
+        std::max(worst_near, std::abs(buffer.pose_at(kT0 + t)->translation().x() - x_at(s)));
+  }
+  EXPECT_LT(worst_near, 0.1);  // the samples' own noise, interpolated: no corner cut
+  // Far from the start the fit smooths as before.
+  double sum = 0;
+  int n = 0;
+  for (Duration t = 400ms; t <= 650ms; t += 1ms, ++n) {
+    const double s = static_cast<double>(t.count()) * 1e-9;
+    sum += std::pow(buffer.pose_at(kT0 + t)->translation().x() - x_at(s), 2);
+  }
+  EXPECT_LT(std::sqrt(sum / n), 0.01);
 }
 
 TEST(PoseBuffer, SmoothingFallsBackToInterpolationAtTheEndsAndAcrossGaps) {

@@ -20,12 +20,12 @@ TEST_F(Calibrate, SmallPlateFromTheDatasheetMeetsTheHoldOutTargets) {
   for (const char* axis : {"x", "y", "z"})
     for (const char* stat : {"mean", "std", "min", "max"})
       EXPECT_TRUE(j["residuals_mm"][axis][stat].is_number()) << axis << " " << stat;
-  // The targets: hold-out RMS <= 0.02 mm along Y and Z, <= 0.04 mm along X (Z: below).
+  // The targets: hold-out RMS <= 0.02 mm along Y and Z, <= 0.04 mm along X. Along Z this
+  // seed meets it (0.018 mm, with the passes' pose smoothing); the mean over seeds 1-10 does not
+  // yet (0.0275 mm: docs/calibration.md, "What the hold-out error is made of").
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["x"].get<double>(), 0.04);
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["y"].get<double>(), 0.02);
-  // Z: the 0.02 mm target is not met in general (docs/calibration.md: the robot's per-move
-  // error); 0.024 mm on this seed since the renderer models partial pixel coverage.
-  EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.025);
+  EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.02);
   for (const char* file : {"cal/calibration.json", "cal/history.sqlite", "cal/report/report.html",
                            "cal/report/histogram-x.png", "cal/report/plate.ply"})
     EXPECT_TRUE(fs::exists(dir_ / file)) << file;

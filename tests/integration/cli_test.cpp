@@ -284,15 +284,23 @@ TEST(Cli, ValidateLapSeamReportsAccuracyAndRepeatabilityPerPose) {
   for (std::size_t k = 0; k < 7; ++k) {
     const auto& p = j["poses"][k];
     EXPECT_EQ(p["name"], names[k]);
-    for (const char* field : {"accuracy_y_mm", "accuracy_z_mm", "repeatability_y_mm",
-                              "repeatability_z_mm", "truth_error_y_mm", "truth_error_z_mm"})
+    for (const char* field :
+         {"accuracy_y_mm", "accuracy_z_mm", "accuracy_y_se_mm", "accuracy_z_se_mm",
+          "repeatability_y_mm", "repeatability_z_mm", "truth_error_y_mm", "truth_error_z_mm"})
       ASSERT_TRUE(p[field].is_number()) << field;
+    // The standard error of the accuracy: each pass has its own robot positioning error (0.04 mm
+    // per axis in the paper noise), so two passes a pose leave hundredths of a millimetre.
+    if (k > 0) {
+      EXPECT_GT(p["accuracy_y_se_mm"].get<double>(), 0.002) << names[k];
+      EXPECT_LT(p["accuracy_y_se_mm"].get<double>(), 0.08) << names[k];
+    }
     // With the true calibration the edge is where it is: well within the paper's 0.06 / 0.2 mm.
     EXPECT_LT(std::abs(p["truth_error_y_mm"].get<double>()), 0.06) << names[k];
     EXPECT_LT(std::abs(p["truth_error_z_mm"].get<double>()), 0.2) << names[k];
     EXPECT_GT(p["edges"].get<int>(), 0.9 * p["profiles"].get<int>()) << names[k];
   }
   EXPECT_EQ(j["poses"][0]["accuracy_y_mm"].get<double>(), 0.0);  // REF against itself
+  EXPECT_EQ(j["poses"][0]["accuracy_y_se_mm"].get<double>(), 0.0);
   EXPECT_TRUE(fs::exists(out / "lap-seam-validation.png"));
   EXPECT_TRUE(fs::exists(out / "lap-seam-edges.csv"));
   fs::remove_all(out);

@@ -14,7 +14,8 @@
 // With a `smoothing` window, a pose between samples is instead a local quadratic fit (position and
 // rotation vector against time, Savitzky-Golay style) through every sample within the window on
 // either side: white noise of the reported poses and of their time stamps averages out, while a
-// motion whose acceleration changes slowly against the window passes unbiased. For resolving a
+// motion whose acceleration changes slowly against the window passes unbiased, and a window that
+// holds a start, a stop or a corner is not fitted. For resolving a
 // recorded pass after it ended (the window needs samples after the trigger); a real-time reader
 // leaves it off.
 #pragma once
@@ -39,8 +40,10 @@ struct PoseBufferOptions {
   Duration max_extrapolation = std::chrono::milliseconds(10);
   // Camera time minus robot time for the same instant (the constant latency between the clocks).
   Duration time_offset = Duration::zero();
-  // Half-width of the local fit (0: plain interpolation). Where fewer than 3 samples lie on
-  // either side within it (the ends of the stream, a gap), the pose is interpolated.
+  // Half-width of the local fit (0: plain interpolation). Where fewer than 4 samples lie on
+  // either side within it (the ends of the stream, a gap), or where the samples within it do not
+  // follow one smooth motion (a start, a stop or a corner: Chow's test of one quadratic against
+  // one on each side of the trigger time), the pose is interpolated.
   Duration smoothing = Duration::zero();
 
   [[nodiscard]] Status validate() const;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <mutex>
+#include <optional>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -29,9 +31,53 @@ Pose extrapolate(const Pose& a, const Pose& b, double s) {
   return p;
 }
 
+// A least-squares quadratic in time through rows [from, to) of (tau, y): the coefficients (rows:
+// constant, linear, quadratic) and the residual sum of squares of each component (position in
+// mm, rotation vector in rad).
+struct QuadraticFit {
+  Eigen::Matrix<double, 3, 6> coefficients;
+  Eigen::Matrix<double, 1, 6> rss = Eigen::Matrix<double, 1, 6>::Zero();
+};
+
+std::optional<QuadraticFit> fit_quadratic(const std::vector<double>& tau,
+                                          const std::vector<Eigen::Matrix<double, 1, 6>>& y,
+                                          std::size_t from, std::size_t to) {
+  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+  Eigen::Matrix<double, 3, 6> rhs = Eigen::Matrix<double, 3, 6>::Zero();
+  for (std::size_t i = from; i < to; ++i) {
+    const Eigen::Vector3d basis(1, tau[i], tau[i] * tau[i]);
+    normal += basis * basis.transpose();
+    rhs += basis * y[i];
+  }
+  QuadraticFit fit;
+  fit.coefficients = normal.ldlt().solve(rhs);
+  if (!fit.coefficients.allFinite()) return std::nullopt;
+  for (std::size_t i = from; i < to; ++i) {
+    const Eigen::Vector3d basis(1, tau[i], tau[i] * tau[i]);
+    const Eigen::Matrix<double, 1, 6> e = y[i] - basis.transpose() * fit.coefficients;
+    fit.rss += e.cwiseProduct(e);
+  }
+  return fit;
+}
+
+// Chow's test for a break at t, per component: does one quadratic through the whole window fit as
+// well as one on each side? F = ((RSS_one - RSS_two) / 3) / (RSS_two / (n - 6)), against
+// 10, beyond F(3, n - 6)'s 0.1 % point (about 6; jittered stamps have a heavier tail): a start, a
+// stop or a corner of the path inside the window fails it by orders of magnitude, white noise
+// passes. Per component, since the noise differs between them (a stamp's jitter moves a sample
+// along the travel only).
+bool one_motion(double rss_one, double rss_two, std::size_t n) {
+  constexpr double kCritical = 10.0;
+  const double excess = rss_one - rss_two;
+  if (excess <= 1e-18) return true;  // exact data: the one fit is exact too
+  if (rss_two <= 0) return false;
+  return (excess / 3) / (rss_two / static_cast<double>(n - 6)) < kCritical;
+}
+
 // The local quadratic fit about t (see the header) through the samples within `window` of it,
 // without crossing a gap; `interpolated` (the pose at t between its neighbours) when either side
-// has fewer than three samples. `after` is the first sample later than t.
+// has fewer than four samples, or when the samples do not follow one smooth motion (one_motion).
+// `after` is the first sample later than t.
 Pose smoothed(const std::deque<TimedPose>& samples, std::deque<TimedPose>::const_iterator after,
               Timestamp t, Duration window, Duration max_gap, const Pose& interpolated) {
   auto first = after - 1, last = after;
@@ -41,26 +87,31 @@ Pose smoothed(const std::deque<TimedPose>& samples, std::deque<TimedPose>::const
   while (last + 1 != samples.end() && (last + 1)->time - t <= window &&
          (last + 1)->time - last->time <= max_gap)
     ++last;
-  if (after - first < 3 || last - after < 2) return interpolated;
+  const auto before_count = static_cast<std::size_t>(after - first);
+  const auto after_count = static_cast<std::size_t>(last - after) + 1;
+  if (before_count < 4 || after_count < 4) return interpolated;
   // Offsets from the interpolated pose: small, so rotation vectors add.
   const Eigen::Matrix3d r0 = interpolated.linear();
   const Eigen::Vector3d x0 = interpolated.translation();
   const double scale = static_cast<double>(window.count());
-  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
-  Eigen::Matrix<double, 3, 6> rhs = Eigen::Matrix<double, 3, 6>::Zero();
+  std::vector<double> tau;
+  std::vector<Eigen::Matrix<double, 1, 6>> y;
   for (auto it = first; it != last + 1; ++it) {
-    const double tau = static_cast<double>((it->time - t).count()) / scale;
-    const Eigen::Vector3d basis(1, tau, tau * tau);
     const Eigen::AngleAxisd turn(r0.transpose() * it->pose.linear());
-    Eigen::Matrix<double, 1, 6> y;
-    y << (it->pose.translation() - x0).transpose(), (turn.angle() * turn.axis()).transpose();
-    normal += basis * basis.transpose();
-    rhs += basis * y;
+    Eigen::Matrix<double, 1, 6> row;
+    row << (it->pose.translation() - x0).transpose(), (turn.angle() * turn.axis()).transpose();
+    tau.push_back(static_cast<double>((it->time - t).count()) / scale);
+    y.push_back(row);
   }
-  const Eigen::Matrix<double, 3, 6> fit = normal.ldlt().solve(rhs);
-  if (!fit.allFinite()) return interpolated;
-  const Eigen::Vector3d position = fit.row(0).head<3>().transpose();
-  const Eigen::Vector3d rotation = fit.row(0).tail<3>().transpose();
+  const std::size_t n = tau.size();
+  const auto whole = fit_quadratic(tau, y, 0, n);
+  const auto left = fit_quadratic(tau, y, 0, before_count);
+  const auto right = fit_quadratic(tau, y, before_count, n);
+  if (!whole || !left || !right) return interpolated;
+  for (int k = 0; k < 6; ++k)
+    if (!one_motion(whole->rss[k], left->rss[k] + right->rss[k], n)) return interpolated;
+  const Eigen::Vector3d position = whole->coefficients.row(0).head<3>().transpose();
+  const Eigen::Vector3d rotation = whole->coefficients.row(0).tail<3>().transpose();
   Pose p = Pose::Identity();
   p.translation() = x0 + position;
   p.linear() = rotation.norm() > 0
