@@ -227,7 +227,8 @@ Result<json> validate_lap_seam(CellSession& session, const model::Parameters& p,
                             {"truth_error_z_mm", truth.y()},
                             {"within_targets", ok}});
   }
-  // The accuracy's standard error (±) is the robot's: each pass carries one positioning error.
+  // The accuracy's standard error (±): the scatter between passes, mostly the robot's positioning
+  // error (one per pass).
   out.say("{:<5} {:>22} {:>22} {:>13} {:>13} {:>11} {:>11}", "pose", "accuracy Y (± s.e.)",
           "accuracy Z (± s.e.)", "repeat. Y", "repeat. Z", "truth Y", "truth Z");
   for (const json& r : pose_reports)

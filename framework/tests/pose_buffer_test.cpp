@@ -123,8 +123,9 @@ TEST(PoseBuffer, SmoothingPassesAnAcceleratingMotionUnbiased) {
   PoseBuffer buffer(o);
   for (int i = 0; i < 100; ++i)
     ASSERT_TRUE(buffer.push({kT0 + i * 4ms, accelerating(i * 4ms)}).ok());
-  // A quadratic path is fitted exactly; plain interpolation would cut its curve by a^2 dt / 8.
-  for (Duration t : {Duration(20ms), Duration(123456us), Duration(200ms), Duration(381ms)}) {
+  // A quadratic path is fitted exactly; plain interpolation would cut its curve by a dt^2 / 8
+  // (1 um here).
+  for (Duration t : {Duration(21ms), Duration(123456us), Duration(201ms), Duration(370ms)}) {
     auto p = buffer.pose_at(kT0 + t);
     ASSERT_TRUE(p.ok()) << p.error().what();
     EXPECT_LT((p->translation() - accelerating(t).translation()).norm(), 1e-9);
@@ -181,7 +182,7 @@ TEST(PoseBuffer, SmoothingDoesNotRoundOffAStart) {
     ASSERT_TRUE(buffer.push({kT0 + i * 4ms, p}).ok());
   }
   double worst_near = 0;
-  for (Duration t = 150ms; t <= 250ms; t += 1ms) {
+  for (Duration t = 100ms; t <= 300ms; t += 1ms) {
     const double s = static_cast<double>(t.count()) * 1e-9;
     worst_near =
         std::max(worst_near, std::abs(buffer.pose_at(kT0 + t)->translation().x() - x_at(s)));
@@ -213,9 +214,27 @@ TEST(PoseBuffer, SmoothingFallsBackToInterpolationAtTheEndsAndAcrossGaps) {
   // Two samples after t before the end of the stream, and before the gap: interpolated.
   for (Duration t : {Duration(391ms + 100ms), Duration(190ms)})
     EXPECT_TRUE(buffer.pose_at(kT0 + t)->isApprox(*plain.pose_at(kT0 + t), 1e-12));
-  // In the middle of the first run the fit smooths the zigzag out.
-  EXPECT_NEAR(buffer.pose_at(kT0 + 102ms)->translation().y(), 5.0, 0.01);
+  // In the middle of the first run the fit smooths the zigzag out; on a sample, interpolation
+  // returns the sample.
+  EXPECT_NEAR(buffer.pose_at(kT0 + 100ms)->translation().y(), 5.0, 0.01);
   EXPECT_NEAR(plain.pose_at(kT0 + 100ms)->translation().y(), 5.1, 1e-9);
+}
+
+TEST(PoseBuffer, SmoothingDoesNotReachAcrossAGap) {
+  // A 100 ms window and a 60 ms hole in the stream (more than the 50 ms max_gap): the samples
+  // after the hole, 1 mm off the path, must not pull the fit before it.
+  PoseBufferOptions o;
+  o.smoothing = 100ms;
+  PoseBuffer buffer(o);
+  for (int i = 0; i < 100; ++i) {
+    const bool after_hole = i >= 50;
+    Pose p = truth(i * 4ms);
+    if (after_hole) p.translation().y() += 1.0;
+    ASSERT_TRUE(buffer.push({kT0 + i * 4ms + (after_hole ? 56ms : Duration::zero()), p}).ok());
+  }
+  // 170 ms: seven samples before the hole (172 .. 196 ms), the hole's far side 60 ms on.
+  EXPECT_NEAR(buffer.pose_at(kT0 + 170ms)->translation().y(), 5.0, 1e-6);
+  EXPECT_NEAR(buffer.pose_at(kT0 + 280ms)->translation().y(), 6.0, 1e-6);
 }
 
 TEST(PoseBuffer, OneProducerAndSeveralReadersSeeConsistentPoses) {

@@ -14,10 +14,11 @@
 // With a `smoothing` window, a pose between samples is instead a local quadratic fit (position and
 // rotation vector against time, Savitzky-Golay style) through every sample within the window on
 // either side: white noise of the reported poses and of their time stamps averages out, while a
-// motion whose acceleration changes slowly against the window passes unbiased, and a window that
-// holds a start, a stop or a corner is not fitted. For resolving a
-// recorded pass after it ended (the window needs samples after the trigger); a real-time reader
-// leaves it off.
+// motion whose acceleration changes slowly against the window passes unbiased. A start, a stop or
+// a corner of the path near the trigger time fails Chow's test and is interpolated; one near the
+// window's edge still bends the fit, by up to about 0.025 x speed x window, so a smoothed pass
+// wants a run-up of speed x window at each end. For resolving a recorded pass after it ended (the
+// window needs samples after the trigger); a real-time reader leaves it off.
 #pragma once
 
 #include <chrono>
@@ -71,7 +72,8 @@ class PoseBuffer {
  private:
   PoseBufferOptions options_;
   // One plain mutex for the producer and the readers: each critical section is a binary search and
-  // an interpolation, well under a microsecond. (std::shared_mutex was tried: glibc's
+  // an interpolation, well under a microsecond (with `smoothing`, three small fits through the
+  // window's samples: some tens of microseconds, for a pass resolved after it ended). (std::shared_mutex was tried: glibc's
   // reader-preferring rwlock let three busy readers starve the producer, 20000 pushes taking 8 s
   // instead of about 0.1 s.)
   mutable std::mutex mutex_;
