@@ -73,9 +73,9 @@ class PoseBuffer {
   PoseBufferOptions options_;
   // One plain mutex for the producer and the readers: each critical section is a binary search and
   // an interpolation, well under a microsecond (with `smoothing`, three small fits through the
-  // window's samples: some tens of microseconds, for a pass resolved after it ended). (std::shared_mutex was tried: glibc's
-  // reader-preferring rwlock let three busy readers starve the producer, 20000 pushes taking 8 s
-  // instead of about 0.1 s.)
+  // window's samples: some tens of microseconds, for a pass resolved after it ended).
+  // (std::shared_mutex was tried: glibc's reader-preferring rwlock let three busy readers starve
+  // the producer, 20000 pushes taking 8 s instead of about 0.1 s.)
   mutable std::mutex mutex_;
   std::deque<TimedPose> samples_;
 };
