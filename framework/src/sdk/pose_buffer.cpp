@@ -63,9 +63,10 @@ std::optional<QuadraticFit> fit_quadratic(const std::vector<double>& tau,
 // Chow's test for a break at t, per component: does one quadratic through the whole window fit as
 // well as one on each side? F = ((RSS_one - RSS_two) / 3) / (RSS_two / (n - 6)), against
 // 10, beyond F(3, n - 6)'s 0.1 % point (about 6; jittered stamps have a heavier tail): a start, a
-// stop or a corner of the path inside the window fails it by orders of magnitude, white noise
-// passes. Per component, since the noise differs between them (a stamp's jitter moves a sample
-// along the travel only).
+// stop or a corner of the path near t fails it by orders of magnitude, white noise passes (one
+// near the window's edge may pass, and still bends the fit a little: see the header). Per
+// component, since the noise differs between them (a stamp's jitter moves a sample along the travel
+// only).
 bool one_motion(double rss_one, double rss_two, std::size_t n) {
   constexpr double kCritical = 10.0;
   const double excess = rss_one - rss_two;
@@ -94,8 +95,11 @@ Pose smoothed(const std::deque<TimedPose>& samples, std::deque<TimedPose>::const
   const Eigen::Matrix3d r0 = interpolated.linear();
   const Eigen::Vector3d x0 = interpolated.translation();
   const double scale = static_cast<double>(window.count());
+  const auto count = static_cast<std::size_t>(last - first) + 1;
   std::vector<double> tau;
   std::vector<Eigen::Matrix<double, 1, 6>> y;
+  tau.reserve(count);
+  y.reserve(count);
   for (auto it = first; it != last + 1; ++it) {
     const Eigen::AngleAxisd turn(r0.transpose() * it->pose.linear());
     Eigen::Matrix<double, 1, 6> row;
