@@ -114,10 +114,11 @@ model::Parameters LeastSquares::parameters() const {
   return p;
 }
 
-Eigen::MatrixXd LeastSquares::jacobian(bool apply_loss) {
+Eigen::MatrixXd LeastSquares::jacobian(bool apply_loss, int threads) {
   ceres::Problem::EvaluateOptions options;
   options.parameter_blocks = {block_.data()};
   options.apply_loss_function = apply_loss;
+  options.num_threads = threads;
   ceres::CRSMatrix crs;
   if (!problem_.Evaluate(options, nullptr, nullptr, nullptr, &crs)) return {};
   Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);

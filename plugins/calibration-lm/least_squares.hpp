@@ -51,7 +51,7 @@ class LeastSquares {
 
   // The Jacobian at the current block with respect to the free parameters (in block units), dense,
   // with the priors' rows last. With apply_loss, the rows are those Ceres solves with.
-  [[nodiscard]] Eigen::MatrixXd jacobian(bool apply_loss);
+  [[nodiscard]] Eigen::MatrixXd jacobian(bool apply_loss, int threads = 1);
 
  private:
   std::array<double, model::kParamCount> block_{};

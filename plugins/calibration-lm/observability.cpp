@@ -5,7 +5,6 @@
 #include <cmath>
 #include <numbers>
 
-#include <ceres/covariance.h>
 #include <fmt/format.h>
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
@@ -68,30 +67,35 @@ void add_singular_values(const Eigen::MatrixXd& jacobian, const std::vector<std:
         smallest, limits.min_singular_value, combination(out.weakest_direction)));
 }
 
-void add_covariance(LeastSquares& solved, double residual_variance_mm2,
-                    const ObservabilityLimits& limits, Observability& out) {
-  ceres::Covariance::Options options;
-  options.algorithm_type = ceres::DENSE_SVD;
-  // A pseudo-inverse: directions below 1e-7 of the largest singular value (in block units,
-  // where the columns have about unit norm) are dropped instead of failing.
-  options.null_space_rank = -1;
-  options.min_reciprocal_condition_number = 1e-14;
-  options.num_threads = limits.threads;
-  ceres::Covariance covariance(options);
-  const double* block = solved.block();
-  const std::vector<std::pair<const double*, const double*>> blocks = {{block, block}};
-  std::array<double, model::kParamCount * model::kParamCount> in_block_units{};
-  if (!covariance.Compute(blocks, &solved.ceres()) ||
-      !covariance.GetCovarianceBlock(block, block, in_block_units.data())) {
-    out.warnings.emplace_back("the covariance could not be computed (Ceres refused the Jacobian)");
+// Ceres' DENSE_SVD covariance, from the Jacobian already evaluated: (J^T J)^+ = V S^-2 V^T, with
+// the directions whose singular value is below 1e-7 of the largest (in block units, where the
+// columns have about unit norm) dropped instead of failing, as Ceres' null_space_rank = -1 and
+// min_reciprocal_condition_number = 1e-14 (a ratio of eigenvalues of J^T J) do.
+void add_covariance(const Eigen::MatrixXd& jacobian, const LeastSquares& solved,
+                    double residual_variance_mm2, const ObservabilityLimits& limits,
+                    Observability& out) {
+  constexpr double kMinSingularRatio = 1e-7;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(jacobian, Eigen::ComputeThinV);
+  const Eigen::VectorXd& sigma = svd.singularValues();
+  if (sigma.size() == 0 || !(sigma[0] > 0) || !sigma.allFinite()) {
+    out.warnings.emplace_back("the covariance could not be computed (the Jacobian is zero)");
     return;
   }
+  Eigen::VectorXd inverse_square = Eigen::VectorXd::Zero(sigma.size());
+  for (Eigen::Index k = 0; k < sigma.size(); ++k)
+    if (sigma[k] >= kMinSingularRatio * sigma[0]) inverse_square[k] = 1 / (sigma[k] * sigma[k]);
+  const Eigen::MatrixXd in_free_units =
+      svd.matrixV() * inverse_square.asDiagonal() * svd.matrixV().transpose();
+  const std::vector<std::size_t>& free = solved.free();
   const Units& u = solved.units();
-  out.covariance.resize(in_block_units.size());
-  for (std::size_t i = 0; i < model::kParamCount; ++i)
-    for (std::size_t j = 0; j < model::kParamCount; ++j)
+  out.covariance.assign(model::kParamCount * model::kParamCount, 0.0);
+  for (std::size_t a = 0; a < free.size(); ++a)
+    for (std::size_t b = 0; b < free.size(); ++b) {
+      const std::size_t i = free[a], j = free[b];
       out.covariance[i * model::kParamCount + j] =
-          residual_variance_mm2 * u[i] * u[j] * in_block_units[i * model::kParamCount + j];
+          residual_variance_mm2 * u[i] * u[j] *
+          in_free_units(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+    }
 
   struct Pair {
     std::size_t i, j;
@@ -101,7 +105,6 @@ void add_covariance(LeastSquares& solved, double residual_variance_mm2,
   const auto at = [&](std::size_t i, std::size_t j) {
     return out.covariance[i * model::kParamCount + j];
   };
-  const std::vector<std::size_t>& free = solved.free();
   for (std::size_t a = 0; a < free.size(); ++a) {
     for (std::size_t b = a + 1; b < free.size(); ++b) {
       const std::size_t i = free[a], j = free[b];
@@ -129,13 +132,13 @@ void add_covariance(LeastSquares& solved, double residual_variance_mm2,
 Observability analyse(LeastSquares& solved, double residual_variance_mm2,
                       const ObservabilityLimits& limits) {
   Observability out;
-  const Eigen::MatrixXd jacobian = solved.jacobian(true);
+  const Eigen::MatrixXd jacobian = solved.jacobian(true, limits.threads);
   if (jacobian.cols() != static_cast<Eigen::Index>(solved.free().size())) {
     out.warnings.emplace_back("the Jacobian could not be evaluated at the solution");
     return out;
   }
   add_singular_values(jacobian, solved.free(), limits, out);
-  add_covariance(solved, residual_variance_mm2, limits, out);
+  add_covariance(jacobian, solved, residual_variance_mm2, limits, out);
   return out;
 }
 

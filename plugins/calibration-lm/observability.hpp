@@ -30,9 +30,10 @@ struct Observability {
   std::vector<std::string> warnings;
 };
 
-// At the current block of `solved` (priors included: they are residuals too). The covariance is
-// Ceres' (J^T J)^-1 (pseudo-inverse) times `residual_variance_mm2`, the sum of squared deviations
-// over the degrees of freedom.
+// At the current block of `solved` (priors included: they are residuals too), from one evaluation
+// of its Jacobian on `limits.threads` threads. The covariance is (J^T J)^-1 (a pseudo-inverse from
+// the SVD of J, as Ceres' DENSE_SVD covariance) times `residual_variance_mm2`, the sum of squared
+// deviations over the degrees of freedom.
 Observability analyse(LeastSquares& solved, double residual_variance_mm2,
                       const ObservabilityLimits& limits);
 

@@ -85,6 +85,9 @@ void add_points(const Scan& scan, const model::Parameters& p, PointGrid& g, Want
                 Wanted wanted) {
   const model::Triangulator model(p);
   const Pose hand_eye = model::hand_eye_pose(p);
+  // Written through pointers into room made for a whole row, then trimmed: a push_back per point
+  // costs more than the triangulation.
+  std::size_t n = g.points.size();
   for (int r = 0; r < g.rows; ++r) {
     if (!wanted_row(r)) continue;
     const Profile& profile = scan.profiles[std::size_t(r)];
@@ -93,18 +96,25 @@ void add_points(const Scan& scan, const model::Parameters& p, PointGrid& g, Want
     const Eigen::Vector3d translation = sensor_in_base.translation();
     int* cells = g.cell.data() + std::size_t(r) * std::size_t(g.cols);
     const int* columns = g.column.data() + g.row_start[std::size_t(r)];
-    const bool has_3d = profile.has_3d();
-    for (std::size_t k = 0; k < profile.points.size(); ++k) {
+    const std::size_t count = profile.points.size();
+    g.points.resize(n + count);
+    g.refs.resize(n + count);
+    Eigen::Vector3d* points = g.points.data();
+    PointRef* refs = g.refs.data();
+    const ProfilePoint* in = profile.points.data();
+    const Eigen::Vector3d* in_3d = profile.has_3d() ? profile.sensor_points.data() : nullptr;
+    for (std::size_t k = 0; k < count; ++k) {
       const int c = columns[k];
       if (c < 0 || cells[c] != kNoPoint || !wanted(r, c)) continue;
-      const ProfilePoint& point = profile.points[k];
-      const Eigen::Vector3d local =
-          has_3d ? profile.sensor_points[k] : model.sensor_point(point.u, point.v);
+      const Eigen::Vector3d local = in_3d ? in_3d[k] : model.sensor_point(in[k].u, in[k].v);
       if (!local.allFinite()) continue;
-      cells[c] = static_cast<int>(g.points.size());
-      g.points.push_back(rotation * local + translation);
-      g.refs.push_back({r, static_cast<int>(k)});
+      cells[c] = static_cast<int>(n);
+      points[n] = rotation * local + translation;
+      refs[n] = {r, static_cast<int>(k)};
+      ++n;
     }
+    g.points.resize(n);
+    g.refs.resize(n);
   }
 }
 
@@ -363,19 +373,23 @@ std::optional<ConeFit> fit_cone(const std::vector<Eigen::Vector2d>& q, const std
   std::vector<char> use(q.size(), 1);
   for (int round = 0; round < 2; ++round) {
     for (int iteration = 0; iteration < 12; ++iteration) {
-      Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
-      Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+      // The normal equations' six distinct sums, in scalars (Eigen's 3 x 3 outer product per
+      // point cost twice the time); the Jacobian row is (-ox / |o|, -oy / |o|, -1).
+      double xx = 0, xy = 0, yy = 0, sx = 0, sy = 0, count = 0, ex = 0, ey = 0, e1 = 0;
       for (std::size_t i = 0; i < q.size(); ++i) {
         if (!use[i]) continue;
-        const Eigen::Vector2d offset = q[i] - fit.centre;
-        const double distance = offset.norm();
+        const double ox = q[i].x() - fit.centre.x(), oy = q[i].y() - fit.centre.y();
+        const double distance = std::sqrt(ox * ox + oy * oy);
         if (distance < 1e-6) continue;
         const double e = distance - fit.radius + d[i] * tan_beta;
-        const Eigen::Vector3d jacobian(-offset.x() / distance, -offset.y() / distance, -1.0);
-        normal += jacobian * jacobian.transpose();
-        rhs -= jacobian * e;
+        const double jx = -ox / distance, jy = -oy / distance;
+        xx += jx * jx, xy += jx * jy, yy += jy * jy;
+        sx -= jx, sy -= jy, count += 1;
+        ex -= jx * e, ey -= jy * e, e1 += e;
       }
-      const Eigen::Vector3d step = normal.ldlt().solve(rhs);
+      Eigen::Matrix3d normal;
+      normal << xx, xy, sx, xy, yy, sy, sx, sy, count;
+      const Eigen::Vector3d step = normal.ldlt().solve(Eigen::Vector3d(ex, ey, e1));
       if (!step.allFinite()) return std::nullopt;
       fit.centre += step.head<2>();
       fit.radius += step.z();
