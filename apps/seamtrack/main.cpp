@@ -1,4 +1,6 @@
 // seamtrack: the command-line program of the seam-tracking framework.
+#include <malloc.h>
+
 #include <fmt/format.h>
 
 #include "commands.hpp"
@@ -24,10 +26,21 @@ std::string json_target(int argc, char** argv) {
   return {};
 }
 
+// Memory a scan's detection frees (point grids, masks, fits: up to tens of MB per scan) stays in
+// the process for the next scan, instead of going back to the kernel and faulting in again page by
+// page: blocks up to 32 MB come from the heap (not a fresh mmap each), and free memory is returned
+// only beyond 256 MB. On this kind of VM a page fault costs about 5 us; with glibc's defaults the
+// calibration's processing spent about a fifth of its time in them (docs/calibration.md).
+void keep_freed_memory() {
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace seamtrack::cli;
+  keep_freed_memory();
   CLI::App app(
       "seamtrack: seam tracking for welding robots (plugins, cell manifests, virtual cell).",
       "seamtrack");

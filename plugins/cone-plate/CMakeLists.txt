@@ -6,6 +6,10 @@ target_link_libraries(cone-plate-core PUBLIC seamtrack::sdk seamtrack-world
   PRIVATE opencv_core opencv_imgproc)
 set_target_properties(cone-plate-core PROPERTIES POSITION_INDEPENDENT_CODE ON
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+# Its loops run over a million points per scan: at -O3 (after the build type's -O2, so it wins)
+# the calibration's processing is about 5 % faster, with bit-identical results
+# (docs/calibration.md, session 12).
+target_compile_options(cone-plate-core PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O3>)
 
 seamtrack_add_plugin(cone-plate SOURCES cone_plate.cpp)
 target_link_libraries(cone-plate PRIVATE cone-plate-core)
