@@ -18,7 +18,8 @@ target_link_libraries(calibration-lm PRIVATE calibration-lm-core)
 target_link_options(calibration-lm PRIVATE "LINKER:-z,nodelete")
 
 if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
-  add_executable(calibration_lm_tests lm_calibration_test.cpp observability_test.cpp)
+  add_executable(calibration_lm_tests lm_calibration_test.cpp observability_test.cpp
+    least_squares_test.cpp)
   target_link_libraries(calibration_lm_tests PRIVATE calibration-lm-core calibration-test-table
     GTest::gtest_main)
   gtest_discover_tests(calibration_lm_tests DISCOVERY_TIMEOUT 60)

@@ -6,6 +6,8 @@
 
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/crs_matrix.h>
+#include <ceres/evaluation_callback.h>
+#include <ceres/jet.h>
 #include <ceres/loss_function.h>
 #include <ceres/manifold.h>
 #include <ceres/normal_prior.h>
@@ -21,32 +23,142 @@ double value_of(const ceres::Jet<double, N>& x) {
   return x.a;
 }
 
+// The measurement chain of reference_deviation (model.hpp, eqs. 1-11) split in two: the part that
+// depends on the parameters only (trigonometry; camera to sensor to flange, one affine map; the
+// user frame), set once per evaluation point, and the part per observation. The deviations and
+// their derivatives agree with the model's templates to rounding (tested).
+template <typename T>
+struct ChainAt {
+  std::array<T, model::kParamCount> p;
+  T cos_theta, sin_theta, tan_alpha;
+  model::Mat3<T> camera_to_flange, user_rotation;
+  model::Vec3<T> camera_to_flange_offset, user_translation;
+
+  void set(const std::array<T, model::kParamCount>& values) {
+    using std::cos;
+    using std::sin;
+    using std::tan;
+    p = values;
+    const T theta = model::radians(p[model::theta_deg]);
+    cos_theta = cos(theta);
+    sin_theta = sin(theta);
+    tan_alpha = tan(model::radians(p[model::alpha_deg]));
+    // flange = R_he (R_s^T (camera - o_s)) + t_he
+    const T* he = p.data() + model::kHandEyeOffset;
+    camera_to_flange = model::rotation_zyx_deg(he[3], he[4], he[5]) *
+                       model::sensor_axes_in_camera(p.data()).transpose();
+    camera_to_flange_offset = model::Vec3<T>(he[0], he[1], he[2]) -
+                              camera_to_flange * model::sensor_origin_in_camera(p.data());
+    const T* user = p.data() + model::kUserFrameOffset;
+    user_rotation = model::rotation_zyx_deg(user[3], user[4], user[5]);
+    user_translation = {user[0], user[1], user[2]};
+  }
+  // Where the observation's ray meets the laser plane, in the camera frame.
+  [[nodiscard]] model::Vec3<T> camera(const ReferenceObservation& o) const {
+    const model::Vec2<T> n = model::normalised(p.data(), T(o.u_px), T(o.v_px));
+    const T z = p[model::l_mm] / (cos_theta * n.y() - sin_theta * n.x() + tan_alpha);
+    return {n.y() * z, -n.x() * z, z};
+  }
+  [[nodiscard]] model::Vec3<T> deviation(const ReferenceObservation& o,
+                                         const model::Vec3<T>& camera) const {
+    const model::Vec3<T> flange = camera_to_flange * camera + camera_to_flange_offset;
+    // The robot's pose is data: its entries multiply the Jets as doubles (the model's cast to
+    // T adds zero derivatives, to the same result).
+    const Eigen::Matrix3d& r = o.flange_in_base.linear();
+    const Eigen::Vector3d t = o.flange_in_base.translation();
+    model::Vec3<T> base;
+    for (int k = 0; k < 3; ++k)
+      base[k] = r(k, 0) * flange[0] + r(k, 1) * flange[1] + r(k, 2) * flange[2] + t[k];
+    return user_rotation.transpose() * (base - user_translation) - o.reference_mm.cast<T>();
+  }
+};
+
+using Jet = ceres::Jet<double, model::kParamCount>;
+
+}  // namespace
+
+// Ceres calls PrepareForEvaluation with the point written into the block before it evaluates any
+// residual there (also for Problem::Evaluate).
+class SharedChain : public ceres::EvaluationCallback {
+ public:
+  SharedChain(const double* block, const Units& units) : block_(block), units_(units) {}
+  void PrepareForEvaluation(bool evaluate_jacobians, bool new_evaluation_point) override {
+    if (!new_evaluation_point && (jets_ready_ || !evaluate_jacobians)) return;
+    std::array<double, model::kParamCount> values;
+    for (std::size_t i = 0; i < model::kParamCount; ++i) values[i] = block_[i] * units_[i];
+    std::copy(block_, block_ + model::kParamCount, at_.begin());
+    doubles_.set(values);
+    jets_ready_ = evaluate_jacobians;
+    if (!evaluate_jacobians) return;
+    // Seeded as AutoDiffCostFunction seeds the block: derivative i with respect to block[i].
+    std::array<Jet, model::kParamCount> jets;
+    for (std::size_t i = 0; i < model::kParamCount; ++i)
+      jets[i] = Jet(block_[i], static_cast<int>(i)) * units_[i];
+    jets_.set(jets);
+  }
+  // The chain set for `block`, or null when it was set for another point (then the residual
+  // computes the whole chain itself).
+  [[nodiscard]] const ChainAt<double>* at(const double* block) const {
+    return std::equal(at_.begin(), at_.end(), block) ? &doubles_ : nullptr;
+  }
+  [[nodiscard]] const ChainAt<Jet>* at(const Jet* block) const {
+    if (!jets_ready_) return nullptr;
+    for (std::size_t i = 0; i < model::kParamCount; ++i)
+      if (block[i].a != at_[i]) return nullptr;
+    return &jets_;
+  }
+
+ private:
+  const double* block_;
+  Units units_;
+  std::array<double, model::kParamCount> at_{};
+  bool jets_ready_ = false;
+  ChainAt<double> doubles_;
+  ChainAt<Jet> jets_;
+};
+
+namespace {
+
 // One observation's deviation (reference_deviation) as a function of the parameter block.
 class DeviationResidual {
  public:
-  DeviationResidual(const ReferenceObservation& observation, const Units& units)
-      : observation_(observation), units_(units) {}
+  DeviationResidual(const ReferenceObservation& observation, const Units& units,
+                    const SharedChain& shared)
+      : observation_(observation), units_(units), shared_(shared) {}
 
   template <typename T>
   bool operator()(const T* block, T* residual) const {
+    const model::Vec3<T> deviation = evaluate(block);
+    if (!deviation.allFinite()) return false;
+    for (int k = 0; k < 3; ++k) residual[k] = deviation[k];
+    return true;
+  }
+
+ private:
+  // A ray that meets the laser plane behind the camera (or never) gives no point: NaN, the step
+  // is refused and Ceres tries a shorter one.
+  template <typename T>
+  model::Vec3<T> evaluate(const T* block) const {
+    if (const ChainAt<T>* chain = shared_.at(block)) {
+      const model::Vec3<T> camera = chain->camera(observation_);
+      if (!(value_of(camera.z()) > 0 && std::isfinite(value_of(camera.z()))))
+        return model::Vec3<T>::Constant(T(std::nan("")));
+      return chain->deviation(observation_, camera);
+    }
     std::array<T, model::kParamCount> p;
     model::Parameters values;
     for (std::size_t i = 0; i < model::kParamCount; ++i) {
       p[i] = block[i] * units_[i];
       values[i] = value_of(p[i]);
     }
-    // A ray that meets the laser plane behind the camera (or never) gives no point: the step is
-    // refused and Ceres tries a shorter one.
     const double z = model::camera_point(values.data(), observation_.u_px, observation_.v_px).z();
-    if (!(z > 0 && std::isfinite(z))) return false;
-    const model::Vec3<T> deviation = reference_deviation(p.data(), observation_);
-    for (int k = 0; k < 3; ++k) residual[k] = deviation[k];
-    return true;
+    if (!(z > 0 && std::isfinite(z))) return model::Vec3<T>::Constant(T(std::nan("")));
+    return reference_deviation(p.data(), observation_);
   }
 
- private:
   ReferenceObservation observation_;
   Units units_;
+  const SharedChain& shared_;
 };
 
 ceres::LossFunction* make_loss(const Weighting& weighting) {
@@ -66,7 +178,13 @@ ceres::LossFunction* make_loss(const Weighting& weighting) {
 LeastSquares::LeastSquares(const ConeCalibrationProblem& problem,
                            const std::vector<Rejection>& rejected, const model::Parameters& at,
                            const Units& units, const Weighting& weighting)
-    : units_(units) {
+    : units_(units),
+      shared_(std::make_unique<SharedChain>(block_.data(), units_)),
+      problem_([this] {
+        ceres::Problem::Options options;
+        options.evaluation_callback = shared_.get();
+        return options;
+      }()) {
   std::vector<int> fixed;
   for (std::size_t i = 0; i < model::kParamCount; ++i) {
     block_[i] = at[i] / units_[i];
@@ -85,7 +203,7 @@ LeastSquares::LeastSquares(const ConeCalibrationProblem& problem,
     if (!rejected.empty() && rejected[i] != Rejection::none) continue;
     problem_.AddResidualBlock(
         new ceres::AutoDiffCostFunction<DeviationResidual, 3, model::kParamCount>(
-            new DeviationResidual(problem.observations[i], units_)),
+            new DeviationResidual(problem.observations[i], units_, *shared_)),
         loss, block_.data());
     ++used_;
   }
@@ -107,6 +225,8 @@ LeastSquares::LeastSquares(const ConeCalibrationProblem& problem,
     problem_.AddResidualBlock(new ceres::NormalPrior(a, b), nullptr, block_.data());
   }
 }
+
+LeastSquares::~LeastSquares() = default;
 
 model::Parameters LeastSquares::parameters() const {
   model::Parameters p;

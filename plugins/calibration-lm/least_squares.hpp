@@ -8,6 +8,8 @@
 #include <string_view>
 #include <vector>
 
+#include <memory>
+
 #include <ceres/problem.h>
 #include <Eigen/Core>
 
@@ -38,6 +40,7 @@ class LeastSquares {
   // Rows with rejected[i] != none are left out; `at` is the initial value of the parameters.
   LeastSquares(const ConeCalibrationProblem& problem, const std::vector<Rejection>& rejected,
                const model::Parameters& at, const Units& units, const Weighting& weighting);
+  ~LeastSquares();
   LeastSquares(const LeastSquares&) = delete;
   LeastSquares& operator=(const LeastSquares&) = delete;
 
@@ -58,6 +61,10 @@ class LeastSquares {
   Units units_;
   std::vector<std::size_t> free_;
   std::size_t used_ = 0;
+  // What every observation's residual shares (the trigonometry and rotations of the intrinsics,
+  // hand-eye and user frame), computed once per evaluation point, in doubles and in Ceres' Jets;
+  // the residual blocks read it. Declared before the problem, which is given it.
+  std::unique_ptr<class SharedChain> shared_;
   ceres::Problem problem_;
 };
 
