@@ -60,12 +60,17 @@ void prepare_grid(const Scan& scan, PointGrid& g) {
   g.cols = 0;
   g.rows = static_cast<int>(scan.profiles.size());
   g.span.assign(std::size_t(g.rows), {std::numeric_limits<int>::max(), -1});
+  std::size_t total = 0;
+  for (const Profile& profile : scan.profiles) total += profile.points.size();
+  g.column.resize(total);
+  g.row_start.resize(std::size_t(g.rows));
+  int* column = g.column.data();  // written in place: a push_back per point cost as much again
   for (int r = 0; r < g.rows; ++r) {
-    g.row_start.push_back(g.column.size());
+    g.row_start[std::size_t(r)] = std::size_t(column - g.column.data());
     auto& [first, last] = g.span[std::size_t(r)];
     for (const ProfilePoint& point : scan.profiles[std::size_t(r)].points) {
       const int c = column_of(point.u);
-      g.column.push_back(c);
+      *column++ = c;
       if (c < 0) continue;
       first = std::min(first, c);
       last = std::max(last, c);
@@ -756,16 +761,25 @@ ScanDetection redetect_cones(const world::ConePlate& plate, const Scan& scan,
   if (!usable(scan, result)) return result;
   const model::Triangulator model(p);
   const Pose hand_eye = model::hand_eye_pose(p);
-  std::vector<Pose> sensor_in_base(scan.poses.size());
-  for (std::size_t r = 0; r < scan.poses.size(); ++r)
-    sensor_in_base[r] = scan.poses[r].pose * hand_eye;
+  // Each profile's sensor pose as a rotation and a translation (Eigen's Transform * vector goes
+  // through the homogeneous form).
+  struct Rigid {
+    Eigen::Matrix3d rotation;
+    Eigen::Vector3d translation;
+  };
+  std::vector<Rigid> sensor_in_base(scan.poses.size());
+  for (std::size_t r = 0; r < scan.poses.size(); ++r) {
+    const Pose pose = scan.poses[r].pose * hand_eye;
+    sensor_in_base[r] = {pose.linear(), pose.translation()};
+  }
   auto point_of = [&](PointRef ref) -> Eigen::Vector3d {
     const Profile& profile = scan.profiles[std::size_t(ref.row)];
     const auto k = std::size_t(ref.index);
     const Eigen::Vector3d local =
         profile.has_3d() ? profile.sensor_points[k]
                          : model.sensor_point(profile.points[k].u, profile.points[k].v);
-    return sensor_in_base[std::size_t(ref.row)] * local;
+    const Rigid& to_base = sensor_in_base[std::size_t(ref.row)];
+    return to_base.rotation * local + to_base.translation;
   };
   std::vector<Eigen::Vector3d> points;
   points.reserve(segmentation.surface.size());

@@ -61,6 +61,36 @@ TEST(DetectorPool, GivesEachScanItsOwnResultInTheScansOrder) {
   }
 }
 
+TEST(DetectorPool, AScanSeenBeforeGoesToTheWorkerThatDetectedIt) {
+  Detectors d = fixture_detectors();
+  auto pool = DetectorPool::create(*d.first, d.entry, 2);
+  ASSERT_TRUE(pool.ok()) << pool.error().what();
+  const std::vector<Scan> scans = numbered_scans(20);
+  std::vector<const Scan*> first_half, reversed, mixed;
+  for (std::size_t k = 0; k < 10; ++k) first_half.push_back(&scans[k]);
+  (void)pool->detect_all(first_half);
+  const std::vector<int> first = pool->last_assignment();
+  ASSERT_EQ(first.size(), 10u);
+  for (int w : first) EXPECT_TRUE(w == 0 || w == 1) << w;
+
+  // The same scans in the opposite order, then with ten new ones between them: each known scan
+  // goes to its worker again, and every result is still its own scan's.
+  reversed.assign(first_half.rbegin(), first_half.rend());
+  const auto again = pool->detect_all(reversed);
+  for (std::size_t k = 0; k < 10; ++k) {
+    EXPECT_EQ(pool->last_assignment()[k], first[9 - k]) << "scan " << 9 - k;
+    ASSERT_TRUE(again[k].ok());
+    EXPECT_EQ(again[k]->features[0].point.y(), double(9 - k));
+  }
+  for (std::size_t k = 0; k < 10; ++k) mixed.push_back(&scans[10 + k]), mixed.push_back(&scans[k]);
+  const auto both = pool->detect_all(mixed);
+  for (std::size_t k = 0; k < 10; ++k) {
+    EXPECT_EQ(pool->last_assignment()[2 * k + 1], first[k]) << "scan " << k;
+    EXPECT_EQ(both[2 * k]->features[0].point.y(), double(10 + k));
+    EXPECT_EQ(both[2 * k + 1]->features[0].point.y(), double(k));
+  }
+}
+
 TEST(DetectorPool, NoScansIsNoResultAndOneWorkerRunsOnTheCallingThread) {
   Detectors d = fixture_detectors();
   auto pool = DetectorPool::create(*d.first, d.entry, 1);

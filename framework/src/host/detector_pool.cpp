@@ -1,6 +1,7 @@
 #include "seamtrack/host/detector_pool.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <optional>
 #include <thread>
 
@@ -27,12 +28,31 @@ Result<DetectorPool> DetectorPool::create(DetectorInstance& first, const Compone
 }
 
 std::vector<Result<Detection>> DetectorPool::detect_all(const std::vector<const Scan*>& scans) {
+  // Enough for a calibration's scans and its hold-out scans many times over; beyond it the
+  // oldest addresses may have been reused by other scans anyway.
+  constexpr std::size_t kOwnersKept = 1024;
   std::vector<std::optional<Result<Detection>>> slots(scans.size());
   const std::size_t workers = std::min(extra_.size() + 1, std::max<std::size_t>(scans.size(), 1));
-  // Scan i always goes to worker i mod n, so that a detector which keeps something of a scan for
-  // the next call (a segmentation to re-measure) sees the same scans every time.
+  std::vector<std::vector<std::size_t>> known(workers);
+  std::vector<std::size_t> open;
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    const auto it = owner_.find(scans[i]);
+    if (it != owner_.end() && std::size_t(it->second) < workers)
+      known[std::size_t(it->second)].push_back(i);
+    else
+      open.push_back(i);
+  }
+  std::vector<int> assignment(scans.size(), -1);
+  std::atomic<std::size_t> next{0};
   auto work = [&](DetectorInstance& detector, std::size_t w) {
-    for (std::size_t i = w; i < scans.size(); i += workers) slots[i] = detector.detect(*scans[i]);
+    for (std::size_t i : known[w]) {
+      slots[i] = detector.detect(*scans[i]);
+      assignment[i] = static_cast<int>(w);
+    }
+    for (std::size_t k = next++; k < open.size(); k = next++) {
+      slots[open[k]] = detector.detect(*scans[open[k]]);
+      assignment[open[k]] = static_cast<int>(w);
+    }
   };
   {
     std::vector<std::jthread> threads;
@@ -40,6 +60,9 @@ std::vector<Result<Detection>> DetectorPool::detect_all(const std::vector<const 
       threads.emplace_back([&, w] { work(*extra_[w - 1], w); });
     work(*first_, 0);
   }  // joined
+  if (owner_.size() + open.size() > kOwnersKept) owner_.clear();
+  for (std::size_t i = 0; i < scans.size(); ++i) owner_[scans[i]] = assignment[i];
+  last_assignment_ = std::move(assignment);
   std::vector<Result<Detection>> results;
   results.reserve(scans.size());
   for (auto& slot : slots) results.push_back(std::move(*slot));

@@ -4,6 +4,7 @@
 // plugin ever having to be thread-safe.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <vector>
 
@@ -20,16 +21,22 @@ class DetectorPool {
                                      int workers);
 
   // detect(*scans[i]) for every i, spread over the workers; the results in the scans' order.
-  // The calling thread is one of the workers (with `first`). Scan i goes to worker i mod n, every
-  // call: a detector that keeps per-scan state between calls sees the same scans.
+  // The calling thread is one of the workers (with `first`). A scan (by address) that an earlier
+  // call detected goes to the same worker again, so that a detector which keeps per-scan state
+  // between calls (a segmentation to re-measure) sees it; the others go to whichever worker is
+  // free first, so that the workers finish together.
   std::vector<Result<Detection>> detect_all(const std::vector<const Scan*>& scans);
 
   [[nodiscard]] int workers() const { return static_cast<int>(extra_.size()) + 1; }
+  // The worker that detected each scan of the last call (0 is the calling thread).
+  [[nodiscard]] const std::vector<int>& last_assignment() const { return last_assignment_; }
 
  private:
   explicit DetectorPool(DetectorInstance& first) : first_(&first) {}
   DetectorInstance* first_;
   std::vector<std::unique_ptr<DetectorInstance>> extra_;
+  std::map<const Scan*, int> owner_;  // the most recent kOwnersKept scans' workers
+  std::vector<int> last_assignment_;
 };
 
 }  // namespace seamtrack::host
