@@ -1,6 +1,10 @@
 // seamtrack: the command-line program of the seam-tracking framework.
 #include <malloc.h>
 
+#include <cstdio>
+#include <cstdlib>
+#include <string_view>
+
 #include <fmt/format.h>
 
 #include "commands.hpp"
@@ -30,10 +34,14 @@ std::string json_target(int argc, char** argv) {
 // the process for the next scan, instead of going back to the kernel and faulting in again page by
 // page: blocks up to 32 MB come from the heap (not a fresh mmap each), and free memory is returned
 // only beyond 256 MB. On this kind of VM a page fault costs about 5 us; with glibc's defaults the
-// calibration's processing spent about a fifth of its time in them (docs/calibration.md).
+// calibration's processing spent a fifth of its time in them (docs/calibration.md). Malloc
+// settings the user gave in GLIBC_TUNABLES are left as they are.
 void keep_freed_memory() {
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  if (tunables && std::string_view(tunables).find("glibc.malloc.") != std::string_view::npos)
+    return;
+  if (mallopt(M_MMAP_THRESHOLD, 32 << 20) != 1 || mallopt(M_TRIM_THRESHOLD, 256 << 20) != 1)
+    std::fprintf(stderr, "seamtrack: note: the malloc thresholds could not be set\n");
 }
 
 }  // namespace

@@ -88,6 +88,7 @@ class SharedChain : public ceres::EvaluationCallback {
     for (std::size_t i = 0; i < model::kParamCount; ++i) values[i] = block_[i] * units_[i];
     std::copy(block_, block_ + model::kParamCount, at_.begin());
     doubles_.set(values);
+    prepared_ = true;
     jets_ready_ = evaluate_jacobians;
     if (!evaluate_jacobians) return;
     // Seeded as AutoDiffCostFunction seeds the block: derivative i with respect to block[i].
@@ -99,7 +100,7 @@ class SharedChain : public ceres::EvaluationCallback {
   // The chain set for `block`, or null when it was set for another point (then the residual
   // computes the whole chain itself).
   [[nodiscard]] const ChainAt<double>* at(const double* block) const {
-    return std::equal(at_.begin(), at_.end(), block) ? &doubles_ : nullptr;
+    return prepared_ && std::equal(at_.begin(), at_.end(), block) ? &doubles_ : nullptr;
   }
   [[nodiscard]] const ChainAt<Jet>* at(const Jet* block) const {
     if (!jets_ready_) return nullptr;
@@ -112,7 +113,7 @@ class SharedChain : public ceres::EvaluationCallback {
   const double* block_;
   Units units_;
   std::array<double, model::kParamCount> at_{};
-  bool jets_ready_ = false;
+  bool prepared_ = false, jets_ready_ = false;
   ChainAt<double> doubles_;
   ChainAt<Jet> jets_;
 };
@@ -227,6 +228,15 @@ LeastSquares::LeastSquares(const ConeCalibrationProblem& problem,
 }
 
 LeastSquares::~LeastSquares() = default;
+
+bool LeastSquares::shares_chain_at_block(bool jets) const {
+  if (!shared_->at(block_.data())) return false;
+  if (!jets) return true;
+  std::array<Jet, model::kParamCount> seeded;
+  for (std::size_t i = 0; i < model::kParamCount; ++i)
+    seeded[i] = Jet(block_[i], static_cast<int>(i));
+  return shared_->at(seeded.data()) != nullptr;
+}
 
 model::Parameters LeastSquares::parameters() const {
   model::Parameters p;

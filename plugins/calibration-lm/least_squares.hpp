@@ -56,6 +56,10 @@ class LeastSquares {
   // with the priors' rows last. With apply_loss, the rows are those Ceres solves with.
   [[nodiscard]] Eigen::MatrixXd jacobian(bool apply_loss, int threads = 1);
 
+  // Whether the residuals' shared part was prepared for the block's current values (in Jets too
+  // when `jets`): the last evaluation used it rather than each residual's full chain.
+  [[nodiscard]] bool shares_chain_at_block(bool jets) const;
+
  private:
   std::array<double, model::kParamCount> block_{};
   Units units_;

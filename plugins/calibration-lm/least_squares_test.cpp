@@ -1,6 +1,7 @@
 // The least-squares problem's residuals and Jacobian, whose shared part is computed once per
 // evaluation point (SharedChain), against the model's own templates: reference_deviation in
-// doubles and in Jets, at the start and at a second point, so that a stale cache would show.
+// Jets (residuals and Jacobian) and in doubles (residuals only), at three points, each
+// evaluation through the shared part prepared for its point.
 #include "least_squares.hpp"
 
 #include <cmath>
@@ -22,12 +23,14 @@ struct Evaluated {
   Eigen::MatrixXd jacobian;  // rows x free parameters, block units
 };
 
-Evaluated evaluate(LeastSquares& problem) {
+Evaluated evaluate(LeastSquares& problem, bool with_jacobian = true) {
   ceres::Problem::EvaluateOptions options;
   options.apply_loss_function = false;
   Evaluated out;
   ceres::CRSMatrix crs;
-  EXPECT_TRUE(problem.ceres().Evaluate(options, nullptr, &out.residuals, nullptr, &crs));
+  EXPECT_TRUE(problem.ceres().Evaluate(options, nullptr, &out.residuals, nullptr,
+                                       with_jacobian ? &crs : nullptr));
+  if (!with_jacobian) return out;
   out.jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
   for (int r = 0; r < crs.num_rows; ++r)
     for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k)
@@ -54,6 +57,7 @@ TEST(LeastSquares, ResidualsAndJacobianAreTheModelsAtEveryPointEvaluated) {
   for (const Parameters& at : {problem.start, second}) {
     for (std::size_t i = 0; i < kParamCount; ++i) ls.block()[i] = at[i] / units[i];
     const Evaluated got = evaluate(ls);
+    EXPECT_TRUE(ls.shares_chain_at_block(true));
     ASSERT_EQ(got.residuals.size(), 3 * problem.observations.size());
     ASSERT_EQ(got.jacobian.cols(), static_cast<Eigen::Index>(ls.free().size()));
     double worst_value = 0, worst_derivative = 0;
@@ -81,6 +85,22 @@ TEST(LeastSquares, ResidualsAndJacobianAreTheModelsAtEveryPointEvaluated) {
     for (double v : got.residuals) largest = std::max(largest, std::abs(v));
     EXPECT_GT(largest, at == problem.start ? 0.5 : 0.05);
   }
+
+  // Residuals only (the doubles), at the truth, where they vanish.
+  for (std::size_t i = 0; i < kParamCount; ++i) ls.block()[i] = synthetic::truth()[i] / units[i];
+  EXPECT_FALSE(ls.shares_chain_at_block(false));  // prepared for the last point, not this one
+  const Evaluated residuals = evaluate(ls, false);
+  EXPECT_TRUE(ls.shares_chain_at_block(false));
+  ASSERT_EQ(residuals.residuals.size(), 3 * problem.observations.size());
+  double worst = 0;
+  for (std::size_t r = 0; r < problem.observations.size(); ++r) {
+    Parameters p;
+    for (std::size_t i = 0; i < kParamCount; ++i) p[i] = ls.block()[i] * units[i];
+    const Vec3<double> expected = reference_deviation(p.data(), problem.observations[r]);
+    for (int k = 0; k < 3; ++k)
+      worst = std::max(worst, std::abs(residuals.residuals[3 * r + std::size_t(k)] - expected[k]));
+  }
+  EXPECT_LT(worst, 1e-11) << "mm";
 }
 
 }  // namespace

@@ -23,7 +23,7 @@ struct ObservabilityLimits {
 
 struct Observability {
   // Row-major 24 x 24 in parameter units, zero rows and columns for fixed parameters; empty when
-  // Ceres could not compute it.
+  // the Jacobian could not be evaluated or is zero or not finite.
   std::vector<double> covariance;
   std::vector<double> singular_values;                            // largest first, the largest 1
   std::vector<std::pair<std::string, double>> weakest_direction;  // |weight| > 0.2, largest first

@@ -7,9 +7,9 @@ target_link_libraries(cone-plate-core PUBLIC seamtrack::sdk seamtrack-world
 set_target_properties(cone-plate-core PROPERTIES POSITION_INDEPENDENT_CODE ON
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 # Its loops run over a million points per scan: at -O3 (after the build type's -O2, so it wins)
-# the calibration's processing is about 5 % faster, with bit-identical results
-# (docs/calibration.md, session 12).
-target_compile_options(cone-plate-core PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O3>)
+# the calibration's processing is about 5 % faster, with the same calibration (DEV and hold-out to
+# the last digit on seed 7; docs/calibration.md, session 12).
+target_compile_options(cone-plate-core PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:-O3>)
 
 seamtrack_add_plugin(cone-plate SOURCES cone_plate.cpp)
 target_link_libraries(cone-plate PRIVATE cone-plate-core)

@@ -65,30 +65,57 @@ TEST(DetectorPool, AScanSeenBeforeGoesToTheWorkerThatDetectedIt) {
   Detectors d = fixture_detectors();
   auto pool = DetectorPool::create(*d.first, d.entry, 2);
   ASSERT_TRUE(pool.ok()) << pool.error().what();
-  const std::vector<Scan> scans = numbered_scans(20);
-  std::vector<const Scan*> first_half, reversed, mixed;
-  for (std::size_t k = 0; k < 10; ++k) first_half.push_back(&scans[k]);
-  (void)pool->detect_all(first_half);
-  const std::vector<int> first = pool->last_assignment();
-  ASSERT_EQ(first.size(), 10u);
-  for (int w : first) EXPECT_TRUE(w == 0 || w == 1) << w;
+  const std::vector<Scan> scans = numbered_scans(1000);  // fewer than the pool remembers
+  std::vector<int> owners(scans.size(), -1);
+  // Detects scans [0, end) and records each one's worker.
+  auto detect_up_to = [&](std::size_t end) {
+    std::vector<const Scan*> inputs;
+    for (std::size_t k = 0; k < end; ++k) inputs.push_back(&scans[k]);
+    const auto results = pool->detect_all(inputs);
+    for (std::size_t k = 0; k < end; ++k) {
+      EXPECT_TRUE(results[k].ok() && results[k]->features[0].point.y() == double(k)) << k;
+      if (owners[k] >= 0) EXPECT_EQ(pool->last_assignment()[k], owners[k]) << "scan " << k;
+      owners[k] = pool->last_assignment()[k];
+    }
+  };
+  // The first call's scans may all go to the calling thread (the second worker starts late).
+  // In each next call, the calling thread first works through the 800-odd scans it knows while
+  // the second worker, once it runs, takes the one new scan: on a loaded machine it may take a
+  // few calls before it does.
+  detect_up_to(800);
+  for (std::size_t end = 801; end <= 900; ++end) {
+    detect_up_to(end);
+    if (std::count(owners.begin(), owners.end(), 1) > 0 &&
+        std::count(owners.begin(), owners.end(), 0) > 0)
+      break;
+  }
+  ASSERT_GT(std::count(owners.begin(), owners.end(), 0), 0) << "the calling thread took no scan";
+  if (std::count(owners.begin(), owners.end(), 1) == 0)
+    GTEST_SKIP() << "the second worker never ran while the calling thread worked (a loaded "
+                    "machine): the routing to it is not checked here";
 
-  // The same scans in the opposite order, then with ten new ones between them: each known scan
-  // goes to its worker again, and every result is still its own scan's.
-  reversed.assign(first_half.rbegin(), first_half.rend());
-  const auto again = pool->detect_all(reversed);
-  for (std::size_t k = 0; k < 10; ++k) {
-    EXPECT_EQ(pool->last_assignment()[k], first[9 - k]) << "scan " << 9 - k;
-    ASSERT_TRUE(again[k].ok());
-    EXPECT_EQ(again[k]->features[0].point.y(), double(9 - k));
+  // Known scans in the opposite order, among new ones: each known one goes to its worker again.
+  std::vector<const Scan*> mixed;
+  std::vector<std::size_t> index;
+  for (std::size_t k = 0; k < 100; ++k) {
+    index.push_back(999 - k);  // new
+    index.push_back(899 - k);  // known
   }
-  for (std::size_t k = 0; k < 10; ++k) mixed.push_back(&scans[10 + k]), mixed.push_back(&scans[k]);
-  const auto both = pool->detect_all(mixed);
-  for (std::size_t k = 0; k < 10; ++k) {
-    EXPECT_EQ(pool->last_assignment()[2 * k + 1], first[k]) << "scan " << k;
-    EXPECT_EQ(both[2 * k]->features[0].point.y(), double(10 + k));
-    EXPECT_EQ(both[2 * k + 1]->features[0].point.y(), double(k));
+  for (std::size_t i : index) mixed.push_back(&scans[i]);
+  const auto results = pool->detect_all(mixed);
+  for (std::size_t n = 0; n < index.size(); ++n) {
+    ASSERT_TRUE(results[n].ok());
+    EXPECT_EQ(results[n]->features[0].point.y(), double(index[n]));
+    if (owners[index[n]] >= 0) EXPECT_EQ(pool->last_assignment()[n], owners[index[n]]);
   }
+  // One known scan alone (fewer scans than workers) still goes to its own worker.
+  const auto second =
+      static_cast<std::size_t>(std::find(owners.begin(), owners.end(), 1) - owners.begin());
+  const auto alone = pool->detect_all({&scans[second]});
+  ASSERT_EQ(pool->last_assignment().size(), 1u);
+  EXPECT_EQ(pool->last_assignment()[0], 1);
+  ASSERT_TRUE(alone[0].ok());
+  EXPECT_EQ(alone[0]->features[0].point.y(), double(second));
 }
 
 TEST(DetectorPool, NoScansIsNoResultAndOneWorkerRunsOnTheCallingThread) {

@@ -28,17 +28,24 @@ Result<DetectorPool> DetectorPool::create(DetectorInstance& first, const Compone
 }
 
 std::vector<Result<Detection>> DetectorPool::detect_all(const std::vector<const Scan*>& scans) {
-  // Enough for a calibration's scans and its hold-out scans many times over; beyond it the
-  // oldest addresses may have been reused by other scans anyway.
+  // Enough for a calibration's scans and its hold-out scans many times over; beyond it, the
+  // owners of the scans not in this call are forgotten (their addresses may have been reused).
   constexpr std::size_t kOwnersKept = 1024;
   std::vector<std::optional<Result<Detection>>> slots(scans.size());
-  const std::size_t workers = std::min(extra_.size() + 1, std::max<std::size_t>(scans.size(), 1));
+  std::vector<int> owners(scans.size(), -1);
+  std::size_t workers = std::min(extra_.size() + 1, std::max<std::size_t>(scans.size(), 1));
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    if (const auto it = owner_.find(scans[i]); it != owner_.end()) {
+      owners[i] = it->second;
+      // A known scan always goes to its own worker, even with fewer scans than workers.
+      workers = std::max(workers, std::size_t(it->second) + 1);
+    }
+  }
   std::vector<std::vector<std::size_t>> known(workers);
   std::vector<std::size_t> open;
   for (std::size_t i = 0; i < scans.size(); ++i) {
-    const auto it = owner_.find(scans[i]);
-    if (it != owner_.end() && std::size_t(it->second) < workers)
-      known[std::size_t(it->second)].push_back(i);
+    if (owners[i] >= 0)
+      known[std::size_t(owners[i])].push_back(i);
     else
       open.push_back(i);
   }
@@ -60,7 +67,12 @@ std::vector<Result<Detection>> DetectorPool::detect_all(const std::vector<const 
       threads.emplace_back([&, w] { work(*extra_[w - 1], w); });
     work(*first_, 0);
   }  // joined
-  if (owner_.size() + open.size() > kOwnersKept) owner_.clear();
+  if (owner_.size() + open.size() > kOwnersKept) {
+    std::map<const Scan*, int> kept;
+    for (std::size_t i = 0; i < scans.size(); ++i)
+      if (owners[i] >= 0) kept[scans[i]] = owners[i];
+    owner_ = std::move(kept);
+  }
   for (std::size_t i = 0; i < scans.size(); ++i) owner_[scans[i]] = assignment[i];
   last_assignment_ = std::move(assignment);
   std::vector<Result<Detection>> results;

@@ -35,7 +35,8 @@ class DetectorPool {
   explicit DetectorPool(DetectorInstance& first) : first_(&first) {}
   DetectorInstance* first_;
   std::vector<std::unique_ptr<DetectorInstance>> extra_;
-  std::map<const Scan*, int> owner_;  // the most recent kOwnersKept scans' workers
+  // The worker of every scan detected so far (up to kOwnersKept; then those of the last call).
+  std::map<const Scan*, int> owner_;
   std::vector<int> last_assignment_;
 };
 
