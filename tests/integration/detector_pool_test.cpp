@@ -74,7 +74,9 @@ TEST(DetectorPool, AScanSeenBeforeGoesToTheWorkerThatDetectedIt) {
     const auto results = pool->detect_all(inputs);
     for (std::size_t k = 0; k < end; ++k) {
       EXPECT_TRUE(results[k].ok() && results[k]->features[0].point.y() == double(k)) << k;
-      if (owners[k] >= 0) EXPECT_EQ(pool->last_assignment()[k], owners[k]) << "scan " << k;
+      if (owners[k] >= 0) {
+        EXPECT_EQ(pool->last_assignment()[k], owners[k]) << "scan " << k;
+      }
       owners[k] = pool->last_assignment()[k];
     }
   };
@@ -106,7 +108,9 @@ TEST(DetectorPool, AScanSeenBeforeGoesToTheWorkerThatDetectedIt) {
   for (std::size_t n = 0; n < index.size(); ++n) {
     ASSERT_TRUE(results[n].ok());
     EXPECT_EQ(results[n]->features[0].point.y(), double(index[n]));
-    if (owners[index[n]] >= 0) EXPECT_EQ(pool->last_assignment()[n], owners[index[n]]);
+    if (owners[index[n]] >= 0) {
+      EXPECT_EQ(pool->last_assignment()[n], owners[index[n]]);
+    }
   }
   // One known scan alone (fewer scans than workers) still goes to its own worker.
   const auto second =
