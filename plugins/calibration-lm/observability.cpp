@@ -78,7 +78,8 @@ void add_covariance(const Eigen::MatrixXd& jacobian, const LeastSquares& solved,
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(jacobian, Eigen::ComputeThinV);
   const Eigen::VectorXd& sigma = svd.singularValues();
   if (sigma.size() == 0 || !(sigma[0] > 0) || !sigma.allFinite()) {
-    out.warnings.emplace_back("the covariance could not be computed (the Jacobian is zero or not finite)");
+    out.warnings.emplace_back(
+        "the covariance could not be computed (the Jacobian is zero or not finite)");
     return;
   }
   Eigen::VectorXd inverse_square = Eigen::VectorXd::Zero(sigma.size());
