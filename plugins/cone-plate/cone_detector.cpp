@@ -16,6 +16,13 @@ namespace {
 
 constexpr int kNoPoint = -1;
 constexpr std::size_t kSurfaceStride = 32;  // the top surface is fitted to every 32nd point
+// The ring of top surface around each hole that sets its centre's height: from kRingGapMm to
+// kRingGapMm + kRingWidthMm beyond the rim (clear of the rim's mixed pixels, and narrowed where a
+// neighbouring hole's rim is near).
+constexpr double kRingGapMm = 0.2;
+constexpr double kRingWidthMm = 0.4;
+constexpr double kRingSpareMm = 0.3;  // ring candidates are looked for this much farther
+constexpr double kRingSlackMm = 0.1;  // ring candidates kept beyond the ring, for re-detection
 
 double median(std::vector<double> values) {
   if (values.empty()) return 0;
@@ -267,6 +274,9 @@ std::optional<Plane> refit_surface(const std::vector<Eigen::Vector3d>& points,
 
 struct Region {
   std::vector<int> point_indices;
+  // Points around the hole that are on the top surface (within the threshold of the plane): the
+  // candidates for the hole's own ring of surface, which sets the height of its centre.
+  std::vector<int> ring_indices;
   bool touches_edge = false;
   int first_row = 0, last_row = 0;
 };
@@ -354,6 +364,108 @@ std::vector<Region> merge_pieces(std::vector<Region> regions, const PointGrid& g
     into.last_row = std::max(into.last_row, regions[r].last_row);
   }
   return merged;
+}
+
+// The spacing of neighbouring profiles and of neighbouring columns on the surface, in mm: the
+// median over a sample of cells two apart on the coarse grid (every other row and column).
+Eigen::Vector2d cell_pitch(const PointGrid& g) {
+  std::vector<double> along_rows, along_cols;
+  const int row_step = std::max(2, (g.rows / 40) & ~1);
+  for (int r = 0; r + 2 < g.rows; r += row_step)
+    for (int c = 0; c + 2 < g.cols; c += 32) {
+      const int k = g.at(r, c);
+      if (k == kNoPoint) continue;
+      if (const int kr = g.at(r + 2, c); kr != kNoPoint)
+        along_rows.push_back((g.points[std::size_t(kr)] - g.points[std::size_t(k)]).norm() / 2);
+      if (const int kc = g.at(r, c + 2); kc != kNoPoint)
+        along_cols.push_back((g.points[std::size_t(kc)] - g.points[std::size_t(k)]).norm() / 2);
+    }
+  return {median(std::move(along_rows)), median(std::move(along_cols))};
+}
+
+// Each region's ring candidates: the grid's points within `margin_mm` of its bounding box (in
+// profiles and columns) that lie within the threshold of the top surface.
+void collect_rings(const PointGrid& g, const Plane& plane, double threshold, double margin_mm,
+                   double max_extent, std::vector<Region>& regions) {
+  const Eigen::Vector2d pitch = cell_pitch(g);
+  if (!(pitch.x() > 0 && pitch.y() > 0)) return;
+  const int row_margin = static_cast<int>(std::ceil(margin_mm / pitch.x()));
+  const int col_margin = static_cast<int>(std::ceil(margin_mm / pitch.y()));
+  for (Region& region : regions) {
+    if (region.point_indices.empty() || region.touches_edge) continue;
+    int first_col = g.cols, last_col = -1;
+    for (int k : region.point_indices) {
+      const PointRef ref = g.refs[std::size_t(k)];
+      const int c = g.column[g.row_start[std::size_t(ref.row)] + std::size_t(ref.index)];
+      first_col = std::min(first_col, c), last_col = std::max(last_col, c);
+    }
+    // Within `margin_mm` of the region's farthest point from its centroid (a circle, not the box).
+    Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+    for (int k : region.point_indices) centroid += plane.in_plane(g.points[std::size_t(k)]);
+    centroid /= double(region.point_indices.size());
+    double extent = 0;
+    for (int k : region.point_indices)
+      extent = std::max(extent, (plane.in_plane(g.points[std::size_t(k)]) - centroid).norm());
+    if (extent > max_extent) continue;  // not a hole: the floor, the plate's edge
+    const double reach = extent + margin_mm;
+    const int r0 = std::max(region.first_row - row_margin, 0);
+    const int r1 = std::min(region.last_row + row_margin, g.rows - 1);
+    const int c0 = std::max(first_col - col_margin, 0);
+    const int c1 = std::min(last_col + col_margin, g.cols - 1);
+    for (int r = (r0 + 3) / 4 * 4; r <= r1; r += 4)
+      for (int c = (c0 + 3) / 4 * 4; c <= c1; c += 4)
+        if (const int k = g.at(r, c); k != kNoPoint) {
+          const Eigen::Vector3d& x = g.points[std::size_t(k)];
+          if (std::abs(plane.height(x)) <= threshold &&
+              (plane.in_plane(x) - centroid).norm() <= reach)
+            region.ring_indices.push_back(k);
+        }
+  }
+}
+
+// The height above `plane`, at the hole's centre `c`, of the top surface in the ring between
+// `inner` and `outer` mm from it: a plane fitted to the ring's points, once more without those
+// beyond 3 rms. The hole's reference point is on the surface around it, and that surface is only
+// flat when the parameters are right: the height of a plane fitted to the whole scan there moves
+// differently with the parameters than the hole's own points do. Nothing for a ring of fewer
+// than 12 points.
+std::optional<double> ring_height(const Plane& plane, const std::vector<Eigen::Vector3d>& points,
+                                  const std::vector<int>& ring, const Eigen::Vector2d& c,
+                                  double inner, double outer) {
+  std::vector<Eigen::Vector3d> rows;  // (x, y, height), x and y from the centre
+  rows.reserve(ring.size());
+  for (int k : ring) {
+    const Eigen::Vector3d& x = points[std::size_t(k)];
+    const Eigen::Vector2d q = plane.in_plane(x) - c;
+    const double distance = q.norm();
+    if (distance >= inner && distance <= outer) rows.emplace_back(q.x(), q.y(), plane.height(x));
+  }
+  std::vector<char> use(rows.size(), 1);
+  Eigen::Vector3d abc = Eigen::Vector3d::Zero();
+  for (int pass = 0; pass < 2; ++pass) {
+    Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      if (!use[i]) continue;
+      const Eigen::Vector3d a(1, rows[i].x(), rows[i].y());
+      normal += a * a.transpose();
+      rhs += a * rows[i].z();
+      ++n;
+    }
+    if (n < 12) return std::nullopt;
+    abc = normal.ldlt().solve(rhs);
+    if (!abc.allFinite()) return std::nullopt;
+    double sum = 0;
+    std::vector<double> e(rows.size());
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      e[i] = rows[i].z() - abc.dot(Eigen::Vector3d(1, rows[i].x(), rows[i].y()));
+      if (use[i]) sum += e[i] * e[i];
+    }
+    const double limit = std::max(3.0 * std::sqrt(sum / n), 1e-4);
+    for (std::size_t i = 0; i < rows.size(); ++i) use[i] = std::abs(e[i]) <= limit;
+  }
+  return abc.x();
 }
 
 struct ConeFit {
@@ -541,8 +653,7 @@ Eigen::Vector3d toward_sensor(const Scan& scan, const Pose& hand_eye) {
 // through the points.
 void measure_and_index(const world::ConePlate& plate, const Scan& scan, const model::Parameters& p,
                        const DetectorOptions& options, const std::vector<Eigen::Vector3d>& points,
-                       const Plane& surface, const std::vector<Region>& regions,
-                       ScanDetection& result) {
+                       const Plane& surface, std::vector<Region>& regions, ScanDetection& result) {
   const Plane* plane = &surface;
   const Pose hand_eye = model::hand_eye_pose(p);
   result.plane_normal = plane->normal;
@@ -556,7 +667,7 @@ void measure_and_index(const world::ConePlate& plate, const Scan& scan, const mo
   const auto [threshold, max_rms] = limits_for(plate, surface, options);
   result.threshold_mm = threshold;
   std::vector<int> large;
-  for (const Region& region : regions) {
+  for (Region& region : regions) {
     if (region.point_indices.size() < 4) continue;  // a speck of noise, not worth a verdict
     DetectedHole hole;
     std::vector<Eigen::Vector2d> q;
@@ -607,6 +718,22 @@ void measure_and_index(const world::ConePlate& plate, const Scan& scan, const mo
       continue;
     }
     hole.centre_base = plane->at(fit->centre);
+    {
+      // The ring: clear of the rim's mixed pixels, and of the neighbouring holes' rims.
+      const double r = hole.large ? large_radius : small_radius;
+      const double other = hole.large ? small_radius : large_radius;
+      const double inner = r + kRingGapMm;
+      const double outer = std::min(inner + kRingWidthMm, plate.raster_mm() - other - 0.15);
+      // Kept for the re-detection: the ring and a slack about it, for the centre to move in.
+      std::erase_if(region.ring_indices, [&](int k) {
+        const double distance = (plane->in_plane(points[std::size_t(k)]) - fit->centre).norm();
+        return distance < inner - kRingSlackMm || distance > outer + kRingSlackMm;
+      });
+      if (options.ring_height && outer > inner + 0.1)
+        if (const auto h =
+                ring_height(*plane, points, region.ring_indices, fit->centre, inner, outer))
+          hole.centre_base += *h * plane->normal;
+    }
     hole.diameter_mm = 2 * fit->radius;
     hole.fit_rms_mm = fit->rms;
     hole.wall_points = fit->points;
@@ -735,8 +862,13 @@ ScanDetection detect_cones(const world::ConePlate& plate, const Scan& scan,
       scan, p, grid, [&](int r) { return row_near_hole[std::size_t(r / 2)] != 0; },
       [&](int r, int c) { return near_hole.at<unsigned char>(r / 2, c / 2) != 0; });
   const double large_radius = plate.large_hole_diameter_mm() / 2;
-  const std::vector<Region> regions = merge_pieces(hole_regions(grid, *plane, threshold), grid,
-                                                   *plane, plate.raster_mm(), 1.5 * large_radius);
+  std::vector<Region> regions = merge_pieces(hole_regions(grid, *plane, threshold), grid, *plane,
+                                             plate.raster_mm(), 1.5 * large_radius);
+  // The region ends where the wall is the threshold deep, inside the rim; the ring reaches beyond.
+  const double ring_margin = threshold * std::tan(plate.beta_rad()) + kRingGapMm + kRingWidthMm +
+                             kRingSlackMm + kRingSpareMm;
+  if (options.ring_height)
+    collect_rings(grid, *plane, threshold, ring_margin, 1.5 * large_radius, regions);
   measure_and_index(plate, scan, p, options, grid.points, *plane, regions, result);
   if (segmentation) {
     segmentation->surface.clear();
@@ -749,6 +881,8 @@ ScanDetection detect_cones(const world::ConePlate& plate, const Scan& scan,
       hole.last_row = region.last_row;
       hole.points.reserve(region.point_indices.size());
       for (int k : region.point_indices) hole.points.push_back(grid.refs[std::size_t(k)]);
+      hole.ring.reserve(region.ring_indices.size());
+      for (int k : region.ring_indices) hole.ring.push_back(grid.refs[std::size_t(k)]);
     }
   }
   return result;
@@ -803,6 +937,12 @@ ScanDetection redetect_cones(const world::ConePlate& plate, const Scan& scan,
       const Eigen::Vector3d x = point_of(ref);
       if (!x.allFinite() || plane->height(x) >= -threshold) continue;
       region.point_indices.push_back(static_cast<int>(points.size()));
+      points.push_back(x);
+    }
+    for (PointRef ref : hole.ring) {
+      const Eigen::Vector3d x = point_of(ref);
+      if (!x.allFinite() || std::abs(plane->height(x)) > threshold) continue;
+      region.ring_indices.push_back(static_cast<int>(points.size()));
       points.push_back(x);
     }
   }

@@ -24,6 +24,10 @@ struct DetectorOptions {
   double max_fit_rms_mm = 0;    // worse cone fits are rejected; 0: auto (from the surface noise)
   double grid_tolerance = 0.3;  // largest distance of a centre from its grid node, in rasters
   double size_tolerance = 0.2;  // largest relative deviation of a fitted diameter from the file's
+  // Each centre's height from the ring of top surface around its hole (true), or from the plane
+  // fitted to the whole scan (false: as before session 13). Wrong parameters bend the measured
+  // surface, and the plane's height at a hole moves differently with them than the hole does.
+  bool ring_height = true;
 };
 
 // What became of a hole-like region of the scan.
@@ -82,6 +86,7 @@ struct Segmentation {
   std::vector<PointRef> surface;
   struct Hole {
     std::vector<PointRef> points;  // below the surface by more than the threshold
+    std::vector<PointRef> ring;    // around it, on the surface: where its centre's height is
     bool touches_edge = false;
     int first_row = 0, last_row = 0;
   };

@@ -140,6 +140,65 @@ TEST(ConeDetector, IndexesCorrectlyWithTheDatasheetInsteadOfTheTruth) {
   EXPECT_LT(worst, 0.15);
 }
 
+// What makes the calibration's rounds converge: an observation made with wrong parameters
+// should still map onto its hole through the true ones (the detection is then nearly invariant to
+// the parameters, and the solver's derivatives are those of the observations). The datasheet
+// bends the measured plate; the height of a plane fitted to the whole scan at a hole moves with
+// the parameters unlike the hole's own surface, so the centre's height comes from the ring of
+// surface around each hole.
+TEST(ConeDetector, WithTheDatasheetTheRingKeepsTheObservationsOnTheirHolesThroughTheTruth) {
+  const auto small = plate("cone-plate-small");
+  const model::Parameters t = truth();
+  model::Parameters nominal = virtual_cell::virtual_head_datasheet();
+  model::set_user_frame_pose(nominal, Pose::Identity());
+  // Tilted 10 deg about X, 60 mm nearer than the working point: the plate spans much of the range.
+  const virtual_cell::LaserRenderer renderer(small, t, virtual_cell::CameraSettings{},
+                                             NoiseModel::none(), 5);
+  const Pose flange_from_sensor = model::hand_eye_pose(t).inverse();
+  const Eigen::Matrix3d tilt =
+      Eigen::AngleAxisd(10 * std::numbers::pi / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  Scan scan;
+  std::vector<virtual_cell::StripeColumn> columns;
+  for (double x = -55; x <= 55; x += 0.2) {
+    Pose sensor = Pose::Identity();
+    sensor.linear() = tilt * Eigen::Vector3d(1, -1, -1).asDiagonal();
+    sensor.translation() = Eigen::Vector3d(x, 0, 0) + tilt * Eigen::Vector3d(0, 0, -30);
+    renderer.trace(sensor, columns);
+    Profile profile;
+    renderer.profile(columns, scan.profiles.size(), profile.points);
+    scan.profiles.push_back(std::move(profile));
+    scan.poses.push_back({Timestamp{}, sensor * flange_from_sensor});
+  }
+  auto rms_error = [&](bool ring, double& height_rms) {
+    DetectorOptions options;
+    options.ring_height = ring;
+    const ScanDetection d = detect_cones(*small, scan, nominal, options);
+    EXPECT_TRUE(d.indexed) << d.message;
+    double sum = 0, sum_height = 0;
+    int n = 0;
+    for (const DetectedHole& h : d.holes) {
+      if (h.verdict != Verdict::indexed) continue;
+      const Eigen::Vector3d e =
+          model::user_point(t.data(), h.flange_in_base, h.u_px, h.v_px) - h.reference_mm;
+      sum += e.squaredNorm(), sum_height += e.z() * e.z(), ++n;
+    }
+    EXPECT_GE(n, 300) << d.message;
+    height_rms = std::sqrt(sum_height / std::max(n, 1));
+    return std::sqrt(sum / std::max(n, 1));
+  };
+  double plane_height = 0, ring_height = 0;
+  const double plane = rms_error(false, plane_height);
+  const double ring = rms_error(true, ring_height);
+  std::printf(
+      "through the truth, rms: scan's plane %.4f mm (height %.4f), ring %.4f mm (height %.4f)\n",
+      plane, plane_height, ring, ring_height);
+  // Measured: 0.0406 mm (height 0.0402) from the scan's plane, 0.0058 mm (height 0.0001) from
+  // the ring. What is left is across the scan: a free cone angle or the ring's tilt do not move it.
+  EXPECT_GT(plane_height, 0.02);
+  EXPECT_LT(ring_height, 0.002);
+  EXPECT_LT(ring, 0.25 * plane);
+}
+
 TEST(ConeDetector, NoiseMovesTheCentresByHundredthsOfAMillimetre) {
   const auto small = plate("cone-plate-small");
   const model::Parameters t = truth();

@@ -31,6 +31,9 @@ constexpr ParamSpec kParams[] = {
                   "largest distance of a centre from its grid node"),
     param::number("size_tolerance", "", kDefaults.size_tolerance, {0.01, 0.5},
                   "largest relative deviation of a fitted diameter from the plate file's"),
+    param::boolean("ring_height", kDefaults.ring_height,
+                   "each cone centre's height from the ring of top surface around its hole; "
+                   "false: from the plane of the whole scan"),
     param::boolean("reuse_segmentation", true,
                    "a scan seen before (re-detection with refined parameters) is re-measured on "
                    "its earlier segmentation instead of segmented again (several times faster)"),
@@ -69,7 +72,8 @@ class ConePlateDetector final : public Detector {
     auto grid = params.get_number("grid_tolerance");
     auto size = params.get_number("size_tolerance");
     auto reuse = params.get_bool("reuse_segmentation");
-    if (Status s = first_error(plate, threshold, min_points, max_rms, grid, size, reuse); !s)
+    auto ring = params.get_bool("ring_height");
+    if (Status s = first_error(plate, threshold, min_points, max_rms, grid, size, reuse, ring); !s)
       return s;
     reuse_segmentation_ = *reuse;
     segmentations_.clear();
@@ -85,6 +89,7 @@ class ConePlateDetector final : public Detector {
     options_.max_fit_rms_mm = *max_rms;
     options_.grid_tolerance = *grid;
     options_.size_tolerance = *size;
+    options_.ring_height = *ring;
     log().info("plate `{}`: {} x {} holes on a {} mm raster", plate_->name(),
                plate_->hole_count().x(), plate_->hole_count().y(), plate_->raster_mm());
     return {};
