@@ -51,7 +51,7 @@ Command add_validate_command(CLI::App& app, const GlobalOptions& global) {
                   "the detector's id (default: the cell's "
                   "lap-seam detector)");
   lap->footer(R"(Examples:
-  seamtrack calibrate examples/cells/calibrate-small-plate.yaml --out cal
+  seamtrack calibrate examples/cells/calibrate-small-plate-wide.yaml --out cal
   seamtrack validate lap-seam examples/cells/validate-lap-seam.yaml --calibration cal/calibration.json --json v.json
 JSON: poses (each name, accuracy_y_mm, accuracy_z_mm, repeatability_y_mm, repeatability_z_mm,
 profiles, edges, mean_confidence, truth_error_y_mm, truth_error_z_mm), targets, passed, plot.

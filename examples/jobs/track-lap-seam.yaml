@@ -6,7 +6,7 @@
 job: track-lap-seam
 cell: ../cells/track-lap-seam.yaml
 calibration: nominal          # FILE from `seamtrack calibrate`, nominal (datasheet) or truth:
-#   seamtrack calibrate examples/cells/calibrate-small-plate.yaml --out cal   (the same head)
+#   seamtrack calibrate examples/cells/calibrate-small-plate-wide.yaml --out cal   (the same head)
 #   seamtrack track examples/jobs/track-lap-seam.yaml --calibration cal/calibration.json
 
 seam:                         # as drawn, in the robot base frame (mm): the upper sheet's top edge

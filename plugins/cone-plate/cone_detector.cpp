@@ -190,7 +190,7 @@ std::optional<Plane> top_surface(const PointGrid& all, const Eigen::Vector3d& to
   struct Candidate {
     Plane plane;
     int support = 0;
-    double level = 0;  // height of its inliers' centroid along `up`
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  // of its inliers
   };
   std::vector<Candidate> candidates;
   std::uint64_t state = 0x9e3779b97f4a7c15ULL;  // a fixed seed: the same scan, the same plane
@@ -214,18 +214,24 @@ std::optional<Plane> top_surface(const PointGrid& all, const Eigen::Vector3d& to
     for (const Eigen::Vector3d& x : few)
       if (std::abs(n.dot(x - a)) < 0.3) ++candidate.support, sum += x;
     if (candidate.support < 10) continue;
-    candidate.level = up.dot(sum / candidate.support);
+    candidate.centroid = sum / candidate.support;
     candidates.push_back(candidate);
   }
   if (candidates.empty()) return std::nullopt;
-  int best_support = 0;
-  for (const Candidate& c : candidates) best_support = std::max(best_support, c.support);
+  const Candidate* best = &candidates.front();
+  for (const Candidate& c : candidates)
+    if (c.support > best->support) best = &c;
+  // Levels along the best plane's normal, not the sensor's axis: in a tilted view a plane through
+  // only the near part of the plate has its inliers' centroid nearer the sensor along the axis,
+  // though it lies on the same surface (the large plate, 10 deg about X, lost a scan to one).
+  const Eigen::Vector3d axis = best->plane.normal;
+  auto level = [&](const Candidate& c) { return axis.dot(c.centroid); };
   const Candidate* chosen = nullptr;
   for (const Candidate& c : candidates) {
-    if (3 * c.support < best_support) continue;
+    if (3 * c.support < best->support) continue;
     // Nearer the sensor by more than 1 mm wins; on one level, the better supported.
-    if (!chosen || c.level > chosen->level + 1.0 ||
-        (std::abs(c.level - chosen->level) <= 1.0 && c.support > chosen->support))
+    if (!chosen || level(c) > level(*chosen) + 1.0 ||
+        (std::abs(level(c) - level(*chosen)) <= 1.0 && c.support > chosen->support))
       chosen = &c;
   }
   std::optional<Plane> plane = chosen->plane;

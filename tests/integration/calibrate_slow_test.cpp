@@ -1,5 +1,7 @@
 // `seamtrack calibrate` cases that take longer (label slow): the 5 % dirty plate, the large plate,
 // and image mode (rendered 8-bit frames through the line extraction instead of profile mode).
+#include <cmath>
+
 #include "calibrate_fixture.hpp"
 #include "seamtrack/world/cone_plate.hpp"
 #include "seamtrack/world/scene.hpp"
@@ -16,9 +18,8 @@ TEST_F(Calibrate, FivePercentDirtyConesAreRejectedByNameAndTheTargetsStillHold) 
   EXPECT_TRUE(j["converged"].get<bool>());
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["x"].get<double>(), 0.04);
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["y"].get<double>(), 0.02);
-  // Z: the 0.02 mm target is not met in general (docs/calibration.md: the robot's per-move
-  // error); 0.024 mm on this seed since the renderer models partial pixel coverage.
-  EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.025);
+  // 0.0076 mm (0.024 before the centres' height came from the ring around each hole).
+  EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.012);
   // Every burr hole is named among the rejected points (in most of the scans that saw it).
   auto loaded = seamtrack::world::load_scene("cone-plate-small-dirty");
   ASSERT_TRUE(loaded) << loaded.error().message;
@@ -41,7 +42,7 @@ TEST_F(Calibrate, FivePercentDirtyConesAreRejectedByNameAndTheTargetsStillHold) 
               j["truth"]["holdout_rms_mm"]["z"].get<double>());
 }
 
-TEST_F(Calibrate, LargePlateConvergesAndMeetsTheTargetsAlongXAndY) {
+TEST_F(Calibrate, LargePlateConvergesAndMeetsTheTargets) {
   const json j = calibrate(fs::path(kSourceDir) / "examples/cells/calibrate-large-plate.yaml");
   print(j);
   EXPECT_TRUE(j["converged"].get<bool>());
@@ -49,9 +50,22 @@ TEST_F(Calibrate, LargePlateConvergesAndMeetsTheTargetsAlongXAndY) {
   EXPECT_GT(j["reference_points"].get<int>(), 1000);
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["x"].get<double>(), 0.04);
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["y"].get<double>(), 0.02);
-  // The target is 0.02 mm; the large plate does not meet it yet (0.040 mm on this seed, 0.049 mm
-  // median over 19 seeds: docs/calibration.md). This bound catches a regression.
-  EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.05);
+  // 0.0074 mm on this seed (0.040 before the centres' height came from the ring around each hole).
+  EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.02);
+}
+
+// Seed 9's head, 10 deg about X at the working distance: the top surface's first guess once took a
+// plane through the plate's near half only (its inliers nearer the sensor along the sensor's
+// axis), so the scan lost every cone and the calibration was not accepted. Levels are now
+// compared along the best plane's normal.
+TEST_F(Calibrate, LargePlateSeed9SeesEveryPose) {
+  const json j = calibrate(edited("calibrate-large-plate.yaml", "seed: 7", "seed: 9"));
+  print(j);
+  EXPECT_TRUE(j["converged"].get<bool>());
+  EXPECT_TRUE(j["accepted"].get<bool>()) << j["warnings"].dump(1);
+  EXPECT_EQ(j["warnings"].dump().find("no cone indexed"), std::string::npos)
+      << j["warnings"].dump(1);
+  EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.02);
 }
 
 TEST_F(Calibrate, ImageModeThroughTheLineExtractionMeetsTheSmallPlateTargets) {
@@ -62,9 +76,32 @@ TEST_F(Calibrate, ImageModeThroughTheLineExtractionMeetsTheSmallPlateTargets) {
   EXPECT_GT(j["reference_points"].get<int>(), 5000);
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["x"].get<double>(), 0.04);
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["y"].get<double>(), 0.02);
-  // Z: the 0.02 mm target is not met in general (docs/calibration.md: the robot's per-move
-  // error); 0.024 mm on this seed since the renderer models partial pixel coverage.
-  EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.025);
+  // 0.0075 mm, as in profile mode.
+  EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.012);
+}
+
+// The plate's pose in the base (the user frame) is where the calibration's base-frame error shows:
+// the hold-out, in the plate frame, does not see it. The paper's +-10 deg turn the hand-eye
+// against it by 0.17 of an offset; +-15 deg fixes it better (docs/calibration.md, the base frame).
+TEST_F(Calibrate, TheWidePlanFixesThePlatesPoseInTheBaseBetterThanThePapers) {
+  auto user_error = [](const json& j) {
+    const json& e = j["truth"]["parameter_errors"];
+    return std::hypot(e["user_x_mm"].get<double>(), e["user_y_mm"].get<double>(),
+                      e["user_z_mm"].get<double>());
+  };
+  const json paper = calibrate(fs::path(kSourceDir) / "examples/cells/calibrate-small-plate.yaml");
+  const json wide =
+      calibrate(fs::path(kSourceDir) / "examples/cells/calibrate-small-plate-wide.yaml");
+  ASSERT_TRUE(paper.is_object() && wide.is_object());
+  EXPECT_TRUE(wide["converged"].get<bool>());
+  EXPECT_TRUE(wide["accepted"].get<bool>()) << wide["warnings"].dump(1);
+  EXPECT_EQ(wide["poses"].get<int>(), 15);
+  EXPECT_LE(wide["truth"]["holdout_rms_mm"]["y"].get<double>(), 0.02);
+  EXPECT_LE(wide["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.02);
+  std::printf("user frame error: paper's plan %.4f mm, +-15 deg %.4f mm\n", user_error(paper),
+              user_error(wide));
+  // Measured (seed 7): 0.077 and 0.049 mm.
+  EXPECT_LT(user_error(wide), 0.8 * user_error(paper));
 }
 
 }  // namespace

@@ -20,12 +20,13 @@ TEST_F(Calibrate, SmallPlateFromTheDatasheetMeetsTheHoldOutTargets) {
   for (const char* axis : {"x", "y", "z"})
     for (const char* stat : {"mean", "std", "min", "max"})
       EXPECT_TRUE(j["residuals_mm"][axis][stat].is_number()) << axis << " " << stat;
-  // The targets: hold-out RMS <= 0.02 mm along Y and Z, <= 0.04 mm along X. Along Z this
-  // seed meets it (0.018 mm, with the passes' pose smoothing); the mean over seeds 1-10 does not
-  // yet (0.0275 mm: docs/calibration.md, "What the hold-out error is made of").
+  // The targets: hold-out RMS <= 0.02 mm along Y and Z, <= 0.04 mm along X. This seed:
+  // 0.0066 / 0.0167 / 0.0076 mm; over seeds 1-20, 18 of 20 meet Y and 18 of 20 Z
+  // (docs/calibration.md, "Each centre's height from the ring around its hole").
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["x"].get<double>(), 0.04);
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["y"].get<double>(), 0.02);
-  EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.02);
+  // Tighter than the target along Z: the centres' height from the whole scan's plane gave 0.018.
+  EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.012);
   for (const char* file : {"cal/calibration.json", "cal/history.sqlite", "cal/report/report.html",
                            "cal/report/histogram-x.png", "cal/report/plate.ply"})
     EXPECT_TRUE(fs::exists(dir_ / file)) << file;
@@ -72,8 +73,8 @@ TEST_F(Calibrate, ThroughTheYaskawaLinkItConvergesLikeWithTheSimulatedRobot) {
   EXPECT_LT(j["dev_mm"].get<double>(), 0.1);
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["x"].get<double>(), 0.04);
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["y"].get<double>(), 0.02);
-  // Z: as with the simulated robot, limited by the robot's per-move error (docs/calibration.md).
-  EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.03);
+  // 0.0074 mm, as with the simulated robot.
+  EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.02);
 }
 
 }  // namespace
