@@ -57,6 +57,29 @@ Scan scan_pass(const std::shared_ptr<const world::ConePlate>& scene, const model
   return scan;
 }
 
+// A pass along +X over the small plate with the sensor turned 10 deg about X, `distance_mm`
+// beyond the working point along its axis, through y = `y_mm`: one profile every `step_mm`.
+Scan tilted_pass(const std::shared_ptr<const world::ConePlate>& scene, const model::Parameters& t,
+                 const NoiseModel& noise, double distance_mm, double y_mm, double step_mm) {
+  const virtual_cell::LaserRenderer renderer(scene, t, virtual_cell::CameraSettings{}, noise, 5);
+  const Pose flange_from_sensor = model::hand_eye_pose(t).inverse();
+  const Eigen::Matrix3d tilt =
+      Eigen::AngleAxisd(10 * std::numbers::pi / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  Scan scan;
+  std::vector<virtual_cell::StripeColumn> columns;
+  for (double x = -55; x <= 55; x += step_mm) {
+    Pose sensor = Pose::Identity();
+    sensor.linear() = tilt * Eigen::Vector3d(1, -1, -1).asDiagonal();
+    sensor.translation() = Eigen::Vector3d(x, y_mm, 0) + tilt * Eigen::Vector3d(0, 0, distance_mm);
+    renderer.trace(sensor, columns);
+    Profile profile;
+    renderer.profile(columns, scan.profiles.size(), profile.points);
+    scan.profiles.push_back(std::move(profile));
+    scan.poses.push_back({Timestamp{}, sensor * flange_from_sensor});
+  }
+  return scan;
+}
+
 // The distance of an observation's point, measured through the parameters `p`, from its
 // reference.
 double observation_error(const model::Parameters& p, const DetectedHole& h) {
@@ -151,24 +174,8 @@ TEST(ConeDetector, WithTheDatasheetTheRingKeepsTheObservationsOnTheirHolesThroug
   const model::Parameters t = truth();
   model::Parameters nominal = virtual_cell::virtual_head_datasheet();
   model::set_user_frame_pose(nominal, Pose::Identity());
-  // Tilted 10 deg about X, 60 mm nearer than the working point: the plate spans much of the range.
-  const virtual_cell::LaserRenderer renderer(small, t, virtual_cell::CameraSettings{},
-                                             NoiseModel::none(), 5);
-  const Pose flange_from_sensor = model::hand_eye_pose(t).inverse();
-  const Eigen::Matrix3d tilt =
-      Eigen::AngleAxisd(10 * std::numbers::pi / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  Scan scan;
-  std::vector<virtual_cell::StripeColumn> columns;
-  for (double x = -55; x <= 55; x += 0.2) {
-    Pose sensor = Pose::Identity();
-    sensor.linear() = tilt * Eigen::Vector3d(1, -1, -1).asDiagonal();
-    sensor.translation() = Eigen::Vector3d(x, 0, 0) + tilt * Eigen::Vector3d(0, 0, -30);
-    renderer.trace(sensor, columns);
-    Profile profile;
-    renderer.profile(columns, scan.profiles.size(), profile.points);
-    scan.profiles.push_back(std::move(profile));
-    scan.poses.push_back({Timestamp{}, sensor * flange_from_sensor});
-  }
+  // Tilted 10 deg about X, 30 mm nearer than the working point.
+  const Scan scan = tilted_pass(small, t, NoiseModel::none(), -30, 0, 0.2);
   auto rms_error = [&](bool ring, double& height_rms) {
     DetectorOptions options;
     options.ring_height = ring;
@@ -219,23 +226,7 @@ TEST(ConeDetector, FarAndTiltedWithPaperNoiseStillIndexesTheWholePlate) {
   // one region (closing), not fragments that index twice.
   const auto small = plate("cone-plate-small");
   const model::Parameters t = truth();
-  const virtual_cell::LaserRenderer renderer(small, t, virtual_cell::CameraSettings{},
-                                             NoiseModel::paper(), 5);
-  const Pose flange_from_sensor = model::hand_eye_pose(t).inverse();
-  const Eigen::Matrix3d tilt =
-      Eigen::AngleAxisd(10 * std::numbers::pi / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  Scan scan;
-  std::vector<virtual_cell::StripeColumn> columns;
-  for (double x = -55; x <= 55; x += 0.14) {
-    Pose sensor = Pose::Identity();
-    sensor.linear() = tilt * Eigen::Vector3d(1, -1, -1).asDiagonal();
-    sensor.translation() = Eigen::Vector3d(x, 2.67, 0) + tilt * Eigen::Vector3d(0, 0, 60);
-    renderer.trace(sensor, columns);
-    Profile profile;
-    renderer.profile(columns, scan.profiles.size(), profile.points);
-    scan.profiles.push_back(std::move(profile));
-    scan.poses.push_back({Timestamp{}, sensor * flange_from_sensor});
-  }
+  const Scan scan = tilted_pass(small, t, NoiseModel::paper(), 60, 2.67, 0.14);
   const ScanDetection d = detect_cones(*small, scan, t);
   EXPECT_EQ(d.count(Verdict::indexed), 437) << d.message;
   EXPECT_EQ(d.count(Verdict::ambiguous), 0) << d.message;
