@@ -390,42 +390,39 @@ Eigen::Vector2d cell_pitch(const PointGrid& g) {
 }
 
 // Each region's ring candidates: the grid's points within `margin_mm` of its bounding box (in
-// profiles and columns) that lie within the threshold of the top surface.
+// profiles and columns), on the coarse cells (every other profile and column), that lie
+// within the threshold of the top surface. The box, not a circle about the region's centroid: a
+// hole with part of its wall hidden has its centroid off the centre. Run after merge_pieces, so
+// a merged hole collects its ring once.
 void collect_rings(const PointGrid& g, const Plane& plane, double threshold, double margin_mm,
                    double max_extent, std::vector<Region>& regions) {
   const Eigen::Vector2d pitch = cell_pitch(g);
   if (!(pitch.x() > 0 && pitch.y() > 0)) return;
-  const int row_margin = static_cast<int>(std::ceil(margin_mm / pitch.x()));
-  const int col_margin = static_cast<int>(std::ceil(margin_mm / pitch.y()));
+  const int row_margin =
+      static_cast<int>(std::min(std::ceil(margin_mm / pitch.x()), double(g.rows)));
+  const int col_margin =
+      static_cast<int>(std::min(std::ceil(margin_mm / pitch.y()), double(g.cols)));
   for (Region& region : regions) {
     if (region.point_indices.empty() || region.touches_edge) continue;
     int first_col = g.cols, last_col = -1;
+    Eigen::Vector2d low = Eigen::Vector2d::Constant(1e300), high = -low;
     for (int k : region.point_indices) {
       const PointRef ref = g.refs[std::size_t(k)];
       const int c = g.column[g.row_start[std::size_t(ref.row)] + std::size_t(ref.index)];
       first_col = std::min(first_col, c), last_col = std::max(last_col, c);
+      const Eigen::Vector2d q = plane.in_plane(g.points[std::size_t(k)]);
+      low = low.cwiseMin(q), high = high.cwiseMax(q);
     }
-    // Within `margin_mm` of the region's farthest point from its centroid (a circle, not the box).
-    Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
-    for (int k : region.point_indices) centroid += plane.in_plane(g.points[std::size_t(k)]);
-    centroid /= double(region.point_indices.size());
-    double extent = 0;
-    for (int k : region.point_indices)
-      extent = std::max(extent, (plane.in_plane(g.points[std::size_t(k)]) - centroid).norm());
-    if (extent > max_extent) continue;  // not a hole: the floor, the plate's edge
-    const double reach = extent + margin_mm;
+    if ((high - low).maxCoeff() > 2 * max_extent) continue;  // not a hole: the floor, the edge
     const int r0 = std::max(region.first_row - row_margin, 0);
     const int r1 = std::min(region.last_row + row_margin, g.rows - 1);
     const int c0 = std::max(first_col - col_margin, 0);
     const int c1 = std::min(last_col + col_margin, g.cols - 1);
-    for (int r = (r0 + 3) / 4 * 4; r <= r1; r += 4)
-      for (int c = (c0 + 3) / 4 * 4; c <= c1; c += 4)
-        if (const int k = g.at(r, c); k != kNoPoint) {
-          const Eigen::Vector3d& x = g.points[std::size_t(k)];
-          if (std::abs(plane.height(x)) <= threshold &&
-              (plane.in_plane(x) - centroid).norm() <= reach)
-            region.ring_indices.push_back(k);
-        }
+    for (int r = r0 + (r0 & 1); r <= r1; r += 2)
+      for (int c = c0 + (c0 & 1); c <= c1; c += 2)
+        if (const int k = g.at(r, c);
+            k != kNoPoint && std::abs(plane.height(g.points[std::size_t(k)])) <= threshold)
+          region.ring_indices.push_back(k);
   }
 }
 
@@ -468,6 +465,7 @@ std::optional<double> ring_height(const Plane& plane, const std::vector<Eigen::V
       e[i] = rows[i].z() - abc.dot(Eigen::Vector3d(1, rows[i].x(), rows[i].y()));
       if (use[i]) sum += e[i] * e[i];
     }
+    if (pass == 1) break;
     const double limit = std::max(3.0 * std::sqrt(sum / n), 1e-4);
     for (std::size_t i = 0; i < rows.size(); ++i) use[i] = std::abs(e[i]) <= limit;
   }
@@ -725,20 +723,27 @@ void measure_and_index(const world::ConePlate& plate, const Scan& scan, const mo
     }
     hole.centre_base = plane->at(fit->centre);
     {
-      // The ring: clear of the rim's mixed pixels, and of the neighbouring holes' rims.
-      const double r = hole.large ? large_radius : small_radius;
+      // The ring: clear of the rim's mixed pixels (beyond the nominal or the fitted rim, whichever
+      // is wider), and as clear of a neighbouring hole's rim: a regular hole's neighbour may be
+      // large, a large hole's are regular (the plate file's large holes are rasters apart).
+      const double r = std::max(hole.large ? large_radius : small_radius, fit->radius);
       const double other = hole.large ? small_radius : large_radius;
       const double inner = r + kRingGapMm;
-      const double outer = std::min(inner + kRingWidthMm, plate.raster_mm() - other - 0.15);
+      const double outer = std::min(inner + kRingWidthMm, plate.raster_mm() - other - kRingGapMm);
       // Kept for the re-detection: the ring and a slack about it, for the centre to move in.
       std::erase_if(region.ring_indices, [&](int k) {
         const double distance = (plane->in_plane(points[std::size_t(k)]) - fit->centre).norm();
         return distance < inner - kRingSlackMm || distance > outer + kRingSlackMm;
       });
-      if (options.ring_height && outer > inner + 0.1)
-        if (const auto h =
-                ring_height(*plane, points, region.ring_indices, fit->centre, inner, outer))
+      if (options.ring_height) {
+        const auto h = outer > inner + 0.1 ? ring_height(*plane, points, region.ring_indices,
+                                                         fit->centre, inner, outer)
+                                           : std::nullopt;
+        if (h)
           hole.centre_base += *h * plane->normal;
+        else
+          ++result.ring_fallbacks;  // the whole scan's plane, as without the option
+      }
     }
     hole.diameter_mm = 2 * fit->radius;
     hole.fit_rms_mm = fit->rms;
@@ -828,6 +833,10 @@ void measure_and_index(const world::ConePlate& plate, const Scan& scan, const mo
   result.message =
       fmt::format("{} cones indexed{}; surface sigma {:.4f} mm, threshold {:.3f} mm",
                   result.count(Verdict::indexed), rejections(), plane->sigma, threshold);
+  if (result.ring_fallbacks)
+    result.message += fmt::format(
+        "; {} of them with too little surface around the rim: height from the scan's plane",
+        result.ring_fallbacks);
 }
 
 }  // namespace

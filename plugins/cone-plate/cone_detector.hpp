@@ -68,6 +68,7 @@ struct ScanDetection {
   Eigen::Vector3d plane_point = Eigen::Vector3d::Zero();
   double surface_sigma_mm = 0;  // robust scatter of the top surface about its plane
   double threshold_mm = 0;      // the depth threshold used
+  int ring_fallbacks = 0;       // measured holes whose ring was too thin: height from the plane
   bool indexed = false;         // the three large holes were found
   std::string message;          // what was found, or why nothing could be indexed
   [[nodiscard]] int count(Verdict verdict) const;

@@ -176,10 +176,11 @@ TEST(ConeDetector, WithTheDatasheetTheRingKeepsTheObservationsOnTheirHolesThroug
   model::set_user_frame_pose(nominal, Pose::Identity());
   // Tilted 10 deg about X, 30 mm nearer than the working point.
   const Scan scan = tilted_pass(small, t, NoiseModel::none(), -30, 0, 0.2);
-  auto rms_error = [&](bool ring, double& height_rms) {
-    DetectorOptions options;
-    options.ring_height = ring;
-    const ScanDetection d = detect_cones(*small, scan, nominal, options);
+  // Through the truth: the rms error of the indexed observations, and of its height part.
+  struct Errors {
+    double rms = 0, height = 0;
+  };
+  auto errors = [&](const ScanDetection& d) {
     EXPECT_TRUE(d.indexed) << d.message;
     double sum = 0, sum_height = 0;
     int n = 0;
@@ -190,15 +191,26 @@ TEST(ConeDetector, WithTheDatasheetTheRingKeepsTheObservationsOnTheirHolesThroug
       sum += e.squaredNorm(), sum_height += e.z() * e.z(), ++n;
     }
     EXPECT_GE(n, 300) << d.message;
-    height_rms = std::sqrt(sum_height / std::max(n, 1));
-    return std::sqrt(sum / std::max(n, 1));
+    return Errors{std::sqrt(sum / std::max(n, 1)), std::sqrt(sum_height / std::max(n, 1))};
   };
-  double plane_height = 0, ring_height = 0;
-  const double plane = rms_error(false, plane_height);
-  const double ring = rms_error(true, ring_height);
+  DetectorOptions without;
+  without.ring_height = false;
+  const ScanDetection with_plane = detect_cones(*small, scan, nominal, without);
+  const ScanDetection with_ring = detect_cones(*small, scan, nominal);
+  EXPECT_EQ(with_ring.ring_fallbacks, 0) << with_ring.message;
+  const auto [plane, plane_height] = errors(with_plane);
+  const auto [ring, ring_height] = errors(with_ring);
+  // The rounds' path: re-measured on an earlier segmentation (here the truth's) with the datasheet.
+  Segmentation segmentation;
+  detect_cones(*small, scan, t, {}, &segmentation);
+  const ScanDetection again = redetect_cones(*small, scan, nominal, segmentation);
+  EXPECT_EQ(again.ring_fallbacks, 0) << again.message;
+  const auto [again_rms, again_height] = errors(again);
   std::printf(
-      "through the truth, rms: scan's plane %.4f mm (height %.4f), ring %.4f mm (height %.4f)\n",
-      plane, plane_height, ring, ring_height);
+      "through the truth, rms: scan's plane %.4f mm (height %.4f), ring %.4f mm (height %.4f), "
+      "re-measured %.4f mm (height %.4f)\n",
+      plane, plane_height, ring, ring_height, again_rms, again_height);
+  EXPECT_LT(again_height, 0.002);
   // Measured: 0.0406 mm (height 0.0402) from the scan's plane, 0.0058 mm (height 0.0001) from
   // the ring. What is left is across the scan: a free cone angle or the ring's tilt do not move it.
   EXPECT_GT(plane_height, 0.02);

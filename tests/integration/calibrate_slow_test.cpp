@@ -18,7 +18,7 @@ TEST_F(Calibrate, FivePercentDirtyConesAreRejectedByNameAndTheTargetsStillHold) 
   EXPECT_TRUE(j["converged"].get<bool>());
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["x"].get<double>(), 0.04);
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["y"].get<double>(), 0.02);
-  // 0.0076 mm (0.024 before the centres' height came from the ring around each hole).
+  // 0.0075 mm (0.024 before the centres' height came from the ring around each hole).
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.012);
   // Every burr hole is named among the rejected points (in most of the scans that saw it).
   auto loaded = seamtrack::world::load_scene("cone-plate-small-dirty");
@@ -50,7 +50,7 @@ TEST_F(Calibrate, LargePlateConvergesAndMeetsTheTargets) {
   EXPECT_GT(j["reference_points"].get<int>(), 1000);
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["x"].get<double>(), 0.04);
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["y"].get<double>(), 0.02);
-  // 0.0074 mm on this seed (0.040 before the centres' height came from the ring around each hole).
+  // 0.0076 mm on this seed (0.040 before the centres' height came from the ring around each hole).
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.02);
 }
 
@@ -76,7 +76,7 @@ TEST_F(Calibrate, ImageModeThroughTheLineExtractionMeetsTheSmallPlateTargets) {
   EXPECT_GT(j["reference_points"].get<int>(), 5000);
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["x"].get<double>(), 0.04);
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["y"].get<double>(), 0.02);
-  // 0.0075 mm, as in profile mode.
+  // 0.0074 mm, as in profile mode.
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.012);
 }
 
@@ -100,7 +100,7 @@ TEST_F(Calibrate, TheWidePlanFixesThePlatesPoseInTheBaseBetterThanThePapers) {
   EXPECT_LE(wide["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.02);
   std::printf("user frame error: paper's plan %.4f mm, +-15 deg %.4f mm\n", user_error(paper),
               user_error(wide));
-  // Measured (seed 7): 0.077 and 0.049 mm.
+  // Measured (seed 7): 0.078 and 0.049 mm.
   EXPECT_LT(user_error(wide), 0.8 * user_error(paper));
 }
 

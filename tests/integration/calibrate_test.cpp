@@ -21,7 +21,7 @@ TEST_F(Calibrate, SmallPlateFromTheDatasheetMeetsTheHoldOutTargets) {
     for (const char* stat : {"mean", "std", "min", "max"})
       EXPECT_TRUE(j["residuals_mm"][axis][stat].is_number()) << axis << " " << stat;
   // The targets: hold-out RMS <= 0.02 mm along Y and Z, <= 0.04 mm along X. This seed:
-  // 0.0066 / 0.0167 / 0.0076 mm; over seeds 1-20, 18 of 20 meet Y and 18 of 20 Z
+  // 0.0066 / 0.0167 / 0.0075 mm; over seeds 1-20, 18 of 20 meet Y and 18 of 20 Z
   // (docs/calibration.md, "Each centre's height from the ring around its hole").
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["x"].get<double>(), 0.04);
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["y"].get<double>(), 0.02);
@@ -73,7 +73,7 @@ TEST_F(Calibrate, ThroughTheYaskawaLinkItConvergesLikeWithTheSimulatedRobot) {
   EXPECT_LT(j["dev_mm"].get<double>(), 0.1);
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["x"].get<double>(), 0.04);
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["y"].get<double>(), 0.02);
-  // 0.0074 mm, as with the simulated robot.
+  // 0.0073 mm, as with the simulated robot.
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.02);
 }
 
