@@ -835,7 +835,8 @@ void measure_and_index(const world::ConePlate& plate, const Scan& scan, const mo
                   result.count(Verdict::indexed), rejections(), plane->sigma, threshold);
   if (result.ring_fallbacks)
     result.message += fmt::format(
-        "; {} of them with too little surface around the rim: height from the scan's plane",
+        "; {} measured holes with too little surface around the rim: their height from the "
+        "scan's plane",
         result.ring_fallbacks);
 }
 
