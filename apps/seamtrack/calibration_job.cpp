@@ -1,5 +1,6 @@
 #include "calibration_job.hpp"
 
+#include <sys/resource.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -34,6 +35,14 @@ double process_cpu_s() {
   timespec t{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
   return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+// The process's page faults so far (minor ones: fresh memory, not disk). On a virtual machine
+// each costs 5 to 10 us, so the processing's count is reported next to its time.
+long process_page_faults() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_minflt;
 }
 
 }  // namespace
@@ -431,6 +440,7 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
   // Detect, solve, re-detect with the refined parameters, until the observations settle.
   const auto processing_started = Clock::now();
   const double processing_cpu_started = process_cpu_s();
+  const long processing_faults_started = process_page_faults();
   ConeCalibrationProblem problem =
       calibration_problem(setup, settings, session.world ? session.world->seed() : 1);
   model::Parameters current = start;
@@ -513,6 +523,7 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
   }
   const double processing_s = seconds_since(processing_started);
   const double processing_cpu_s = process_cpu_s() - processing_cpu_started;
+  const long processing_page_faults = process_page_faults() - processing_faults_started;
 
   // Results.
   std::vector<Eigen::Vector3d> used;
@@ -557,6 +568,7 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
   result["processing_s"] = processing_s;
   result["processing_cpu_s"] = processing_cpu_s;
   result["detection_s"] = detection_s;
+  result["processing_page_faults"] = processing_page_faults;
   result["solve_s"] = solve_s;
   result["scan_s"] = scan_s;
   result["rounds"] = rounds;

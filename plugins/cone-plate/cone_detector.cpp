@@ -1,4 +1,5 @@
 #include "cone_detector.hpp"
+#include "huge_pages.hpp"
 
 #include <algorithm>
 #include <array>
@@ -6,6 +7,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <span>
 
 #include <fmt/format.h>
 #include <Eigen/Eigenvalues>
@@ -40,13 +42,16 @@ double robust_sigma(const std::vector<double>& values) {
 }
 
 // The scan's points in the base frame on a grid of profiles (rows) by image columns.
+template <class T>
+using Buffer = std::vector<T, HugePageAllocator<T>>;
+
 struct PointGrid {
   int rows = 0, cols = 0;
-  std::vector<Eigen::Vector3d> points;
-  std::vector<PointRef> refs;             // per point: where in the scan it came from
-  std::vector<int> cell;                  // rows x cols: index into points, or kNoPoint
+  Buffer<Eigen::Vector3d> points;
+  Buffer<PointRef> refs;                  // per point: where in the scan it came from
+  Buffer<int> cell;                       // rows x cols: index into points, or kNoPoint
   std::vector<std::pair<int, int>> span;  // per row: first and last column with a point
-  std::vector<int> column;                // per profile point, row after row: its column
+  Buffer<int> column;                     // per profile point, row after row: its column
   std::vector<std::size_t> row_start;     // per row: its first entry in `column`
   [[nodiscard]] int at(int r, int c) const { return cell[std::size_t(r) * std::size_t(cols) + c]; }
 };
@@ -54,6 +59,23 @@ struct PointGrid {
 // The image column of a point: u rounded to the nearest integer (-1 for points left of the image).
 int column_of(double u) {
   return u > -0.5 ? static_cast<int>(u + 0.5) : -1;
+}
+
+// Makes room for at least n elements in `v`, with a quarter to spare when it has to grow: scans
+// differ by a few per cent in size, and each reallocation of a buffer this large is fresh memory.
+template <class T, class A>
+void reserve_spare(std::vector<T, A>& v, std::size_t n) {
+  if (v.capacity() < n) v.reserve(n + n / 4);
+}
+
+// A rows x cols matrix whose pixels are `buffer`'s, a thread's buffer reused from scan to scan
+// (OpenCV writes its results into a matrix of the right size and type in place).
+template <class T>
+cv::Mat matrix_over(Buffer<T>& buffer, int rows, int cols, int type) {
+  const std::size_t size = std::size_t(rows) * std::size_t(cols);
+  reserve_spare(buffer, size);
+  buffer.resize(size);
+  return {rows, cols, type, buffer.data()};
 }
 
 // Sizes `g` for the scan, empty (its buffers are reused from call to call: a scan is some 30 MB of
@@ -69,6 +91,7 @@ void prepare_grid(const Scan& scan, PointGrid& g) {
   g.span.assign(std::size_t(g.rows), {std::numeric_limits<int>::max(), -1});
   std::size_t total = 0;
   for (const Profile& profile : scan.profiles) total += profile.points.size();
+  reserve_spare(g.column, total);
   g.column.resize(total);
   g.row_start.resize(std::size_t(g.rows));
   int* column = g.column.data();  // written in place: a push_back per point cost as much again
@@ -85,8 +108,9 @@ void prepare_grid(const Scan& scan, PointGrid& g) {
     g.cols = std::max(g.cols, last + 1);
   }
   for (auto& [first, last] : g.span) first = std::min(first, g.cols);
-  g.points.reserve(g.column.size());
-  g.refs.reserve(g.column.size());
+  reserve_spare(g.points, total);
+  reserve_spare(g.refs, total);
+  reserve_spare(g.cell, std::size_t(g.rows) * std::size_t(g.cols));
   g.cell.assign(std::size_t(g.rows) * std::size_t(g.cols), kNoPoint);
 }
 
@@ -144,7 +168,7 @@ struct Plane {
 };
 
 // Least-squares plane through the selected points.
-std::optional<Plane> fit_plane(const std::vector<Eigen::Vector3d>& points,
+std::optional<Plane> fit_plane(std::span<const Eigen::Vector3d> points,
                                const std::vector<char>& keep, const Eigen::Vector3d& toward) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   std::size_t n = 0;
@@ -259,7 +283,7 @@ std::optional<Plane> top_surface(const PointGrid& all, const Eigen::Vector3d& to
 
 // The plane through the surface points of an earlier segmentation, recomputed: a fit, then one
 // more without the points beyond 4 sigma (as top_surface's last step).
-std::optional<Plane> refit_surface(const std::vector<Eigen::Vector3d>& points,
+std::optional<Plane> refit_surface(std::span<const Eigen::Vector3d> points,
                                    const Eigen::Vector3d& toward_sensor) {
   std::vector<char> keep(points.size(), 1);
   std::optional<Plane> plane;
@@ -292,7 +316,11 @@ struct Region {
 // flagged when it reaches the first or last profile or an end of the laser line.
 std::vector<Region> hole_regions(const PointGrid& g, const Plane& plane, double threshold) {
   // Each cell's verdict once: 255 below the threshold (a hole point), else 0.
-  cv::Mat below(g.rows, g.cols, CV_8U);
+  thread_local Buffer<unsigned char> below_data, mask_data;
+  thread_local Buffer<int> label_data;
+  cv::Mat below = matrix_over(below_data, g.rows, g.cols, CV_8U);
+  cv::Mat mask = matrix_over(mask_data, g.rows, g.cols, CV_8U);
+  cv::Mat labels = matrix_over(label_data, g.rows, g.cols, CV_32S);
   for (int r = 0; r < g.rows; ++r) {
     const int* cells = g.cell.data() + std::size_t(r) * std::size_t(g.cols);
     unsigned char* out = below.ptr<unsigned char>(r);
@@ -301,9 +329,7 @@ std::vector<Region> hole_regions(const PointGrid& g, const Plane& plane, double 
                    ? 255
                    : 0;
   }
-  cv::Mat mask;
   cv::morphologyEx(below, mask, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
-  cv::Mat labels;
   const int count = cv::connectedComponents(mask, labels, 8, CV_32S);
   std::vector<Region> regions(std::size_t(std::max(count - 1, 0)));
   for (auto& region : regions) region.first_row = g.rows, region.last_row = -1;
@@ -432,7 +458,7 @@ void collect_rings(const PointGrid& g, const Plane& plane, double threshold, dou
 // flat when the parameters are right: the height of a plane fitted to the whole scan there moves
 // differently with the parameters than the hole's own points do. Nothing for a ring of fewer
 // than 12 points.
-std::optional<double> ring_height(const Plane& plane, const std::vector<Eigen::Vector3d>& points,
+std::optional<double> ring_height(const Plane& plane, std::span<const Eigen::Vector3d> points,
                                   const std::vector<int>& ring, const Eigen::Vector2d& c,
                                   double inner, double outer) {
   std::vector<Eigen::Vector3d> rows;  // (x, y, height), x and y from the centre
@@ -656,7 +682,7 @@ Eigen::Vector3d toward_sensor(const Scan& scan, const Pose& hand_eye) {
 // from the three large holes: the part of a detection that depends on the parameters only
 // through the points.
 void measure_and_index(const world::ConePlate& plate, const Scan& scan, const model::Parameters& p,
-                       const DetectorOptions& options, const std::vector<Eigen::Vector3d>& points,
+                       const DetectorOptions& options, std::span<const Eigen::Vector3d> points,
                        const Plane& surface, std::vector<Region>& regions, ScanDetection& result) {
   const Plane* plane = &surface;
   const Pose hand_eye = model::hand_eye_pose(p);
@@ -842,6 +868,28 @@ void measure_and_index(const world::ConePlate& plate, const Scan& scan, const mo
 
 }  // namespace
 
+void append_point(std::vector<PointRun>& runs, PointRef ref) {
+  if (!runs.empty() && runs.back().row == ref.row) {
+    PointRun& last = runs.back();
+    if (last.count == 1 && ref.index > last.first) {
+      last.step = ref.index - last.first;
+      last.count = 2;
+      return;
+    }
+    if (ref.index == last.first + last.count * last.step) {
+      ++last.count;
+      return;
+    }
+  }
+  runs.push_back({ref.row, ref.index, 1, 1});
+}
+
+std::size_t point_count(const std::vector<PointRun>& runs) {
+  std::size_t n = 0;
+  for (const PointRun& run : runs) n += std::size_t(run.count);
+  return n;
+}
+
 ScanDetection detect_cones(const world::ConePlate& plate, const Scan& scan,
                            const model::Parameters& p, const DetectorOptions& options,
                            Segmentation* segmentation) {
@@ -895,10 +943,8 @@ ScanDetection detect_cones(const world::ConePlate& plate, const Scan& scan,
       hole.touches_edge = region.touches_edge;
       hole.first_row = region.first_row;
       hole.last_row = region.last_row;
-      hole.points.reserve(region.point_indices.size());
-      for (int k : region.point_indices) hole.points.push_back(grid.refs[std::size_t(k)]);
-      hole.ring.reserve(region.ring_indices.size());
-      for (int k : region.ring_indices) hole.ring.push_back(grid.refs[std::size_t(k)]);
+      for (int k : region.point_indices) append_point(hole.points, grid.refs[std::size_t(k)]);
+      for (int k : region.ring_indices) append_point(hole.ring, grid.refs[std::size_t(k)]);
     }
   }
   return result;
@@ -931,8 +977,12 @@ ScanDetection redetect_cones(const world::ConePlate& plate, const Scan& scan,
     const Rigid& to_base = sensor_in_base[std::size_t(ref.row)];
     return to_base.rotation * local + to_base.translation;
   };
-  std::vector<Eigen::Vector3d> points;
-  points.reserve(segmentation.surface.size());
+  std::size_t hole_points = 0;
+  for (const Segmentation::Hole& hole : segmentation.holes)
+    hole_points += point_count(hole.points) + point_count(hole.ring);
+  thread_local Buffer<Eigen::Vector3d> points;
+  points.clear();
+  reserve_spare(points, std::max(segmentation.surface.size(), hole_points));
   for (PointRef ref : segmentation.surface) points.push_back(point_of(ref));
   const auto plane = refit_surface(points, toward_sensor(scan, hand_eye));
   if (!plane) {
@@ -949,18 +999,18 @@ ScanDetection redetect_cones(const world::ConePlate& plate, const Scan& scan,
     region.touches_edge = hole.touches_edge;
     region.first_row = hole.first_row;
     region.last_row = hole.last_row;
-    for (PointRef ref : hole.points) {
+    for_each_point(hole.points, [&](PointRef ref) {
       const Eigen::Vector3d x = point_of(ref);
-      if (!x.allFinite() || plane->height(x) >= -threshold) continue;
+      if (!x.allFinite() || plane->height(x) >= -threshold) return;
       region.point_indices.push_back(static_cast<int>(points.size()));
       points.push_back(x);
-    }
-    for (PointRef ref : hole.ring) {
+    });
+    for_each_point(hole.ring, [&](PointRef ref) {
       const Eigen::Vector3d x = point_of(ref);
-      if (!x.allFinite() || std::abs(plane->height(x)) > threshold) continue;
+      if (!x.allFinite() || std::abs(plane->height(x)) > threshold) return;
       region.ring_indices.push_back(static_cast<int>(points.size()));
       points.push_back(x);
-    }
+    });
   }
   measure_and_index(plate, scan, p, options, points, *plane, regions, result);
   return result;

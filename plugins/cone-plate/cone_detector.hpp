@@ -79,6 +79,24 @@ struct PointRef {
   int row = 0, index = 0;
 };
 
+// Points of one profile at evenly spaced indices: first, first + step, ... (count of them). A
+// hole's points are runs along its profiles, its ring's every other point: a few runs per profile
+// hold what would be thousands of references, so a calibration's segmentations take kilobytes
+// per scan instead of megabytes of fresh memory (each new page is a page fault).
+struct PointRun {
+  int row = 0, first = 0, count = 0, step = 1;
+};
+// Appends `ref` to `runs`, extending the last run where it continues it.
+void append_point(std::vector<PointRun>& runs, PointRef ref);
+// The number of points in `runs`.
+std::size_t point_count(const std::vector<PointRun>& runs);
+// f(ref) for every point of `runs`, in order.
+template <class F>
+void for_each_point(const std::vector<PointRun>& runs, F&& f) {
+  for (const PointRun& run : runs)
+    for (int n = 0; n < run.count; ++n) f(PointRef{run.row, run.first + n * run.step});
+}
+
 // Which points of a scan formed the top surface (its fitted sample) and each hole region: what
 // a re-detection with refined parameters reuses. The segmentation hardly depends on the
 // parameters (they move points by micrometres, the regions' edges are millimetres away), the
@@ -86,8 +104,8 @@ struct PointRef {
 struct Segmentation {
   std::vector<PointRef> surface;
   struct Hole {
-    std::vector<PointRef> points;  // below the surface by more than the threshold
-    std::vector<PointRef> ring;    // around it, on the surface: where its centre's height is
+    std::vector<PointRun> points;  // below the surface by more than the threshold
+    std::vector<PointRun> ring;    // around it, on the surface: where its centre's height is
     bool touches_edge = false;
     int first_row = 0, last_row = 0;
   };

@@ -2,6 +2,7 @@
 // centre must be the right hole, and its observation (u, v, pose) must map back onto its
 // reference point through the true parameters.
 #include "cone_detector.hpp"
+#include "huge_pages.hpp"
 
 #include <gtest/gtest.h>
 
@@ -323,6 +324,42 @@ TEST(ConeDetector, ReMeasuringOnAnEarlierSegmentationMatchesAFreshDetection) {
   for (const DetectedHole& h : again.holes)
     if (h.verdict == Verdict::indexed) sum += observation_error(t, h);
   EXPECT_LT(sum / again.count(Verdict::indexed), 0.02);
+}
+
+}  // namespace
+}  // namespace seamtrack::cone_plate
+
+namespace seamtrack::cone_plate {
+namespace {
+
+TEST(PointRuns, KeepEveryPointInOrderAndPackRunsOfEvenSteps) {
+  // A hole's points (consecutive), a ring's (every other one), a gap, a merged piece out of order.
+  const std::vector<PointRef> refs = {{3, 10}, {3, 11}, {3, 12}, {3, 13}, {3, 20}, {3, 22},
+                                      {3, 24}, {4, 5},  {4, 6},  {4, 9},  {2, 1},  {4, 8}};
+  std::vector<PointRun> runs;
+  for (PointRef ref : refs) append_point(runs, ref);
+  EXPECT_EQ(runs.size(), 6u);  // 10-13 | 20-24 by 2 | 5-6 | 9 | (2) 1 | (4) 8
+  EXPECT_EQ(point_count(runs), refs.size());
+  std::vector<PointRef> back;
+  for_each_point(runs, [&](PointRef ref) { back.push_back(ref); });
+  ASSERT_EQ(back.size(), refs.size());
+  for (std::size_t k = 0; k < refs.size(); ++k) {
+    EXPECT_EQ(back[k].row, refs[k].row) << k;
+    EXPECT_EQ(back[k].index, refs[k].index) << k;
+  }
+}
+
+TEST(HugePageAllocator, LargeBlocksAreAlignedTo2MBAndUsableSmallOnesAreOrdinary) {
+  std::vector<double, HugePageAllocator<double>> large(3 << 20, 1.5);  // 24 MB
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(large.data()) % HugePageAllocator<double>::kHugePage,
+            0u);
+  large.back() = 2.5;
+  large.resize(large.size() + 1000, 3.5);  // grows into a new mapping, the old one given back
+  EXPECT_EQ(large.front(), 1.5);
+  EXPECT_EQ(large[(3 << 20) - 1], 2.5);
+  EXPECT_EQ(large.back(), 3.5);
+  std::vector<int, HugePageAllocator<int>> small(100, 7);
+  EXPECT_EQ(small[99], 7);
 }
 
 }  // namespace

@@ -135,6 +135,35 @@ TEST(DetectorPool, NoScansIsNoResultAndOneWorkerRunsOnTheCallingThread) {
   EXPECT_EQ(results[1]->features[0].point.y(), 0.0);
 }
 
+TEST(DetectorPool, TheWorkersThreadsLiveFromCallToCall) {
+  Detectors d = fixture_detectors();
+  auto pool = DetectorPool::create(*d.first, d.entry, 3);
+  ASSERT_TRUE(pool.ok());
+  const std::vector<Scan> scans = numbered_scans(12);
+  std::vector<const Scan*> inputs;
+  for (const Scan& s : scans) inputs.push_back(&s);
+  pool->detect_all(inputs);
+  const std::vector<std::thread::id> first_call = pool->last_threads();
+  ASSERT_EQ(first_call.size(), 3u);
+  EXPECT_EQ(first_call[0], std::this_thread::get_id());
+  EXPECT_NE(first_call[1], std::this_thread::get_id());
+  EXPECT_NE(first_call[1], first_call[2]);
+  // A second call, and a third with fewer scans than workers: the same threads again, each scan
+  // on the worker that detected it before, and every result right.
+  const std::vector<std::vector<const Scan*>> calls = {inputs, {inputs[5]}};
+  for (const std::vector<const Scan*>& call : calls) {
+    const auto results = pool->detect_all(call);
+    ASSERT_EQ(results.size(), call.size());
+    for (std::size_t k = 0; k < results.size(); ++k)
+      EXPECT_EQ(results[k]->features[0].point.y(), call[k]->profiles[0].points[1].v);
+    for (std::size_t w = 0; w < 3; ++w) {
+      if (pool->last_threads()[w] != std::thread::id{}) {
+        EXPECT_EQ(pool->last_threads()[w], first_call[w]) << "worker " << w;
+      }
+    }
+  }
+}
+
 TEST(DetectorPool, ZeroWorkersMeansOnePerCore) {
   Detectors d = fixture_detectors();
   auto pool = DetectorPool::create(*d.first, d.entry, 0);

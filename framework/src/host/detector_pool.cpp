@@ -2,12 +2,87 @@
 
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
+#include <exception>
+#include <functional>
+#include <mutex>
 #include <optional>
 #include <thread>
 
 #include <fmt/format.h>
 
 namespace seamtrack::host {
+
+// The worker threads beyond the calling one. They wait for a call's work, run it as workers
+// 1..n, and wait again; the caller runs worker 0 and then waits until they are done.
+struct DetectorPool::Threads {
+  std::mutex mutex;
+  std::condition_variable wake, done;
+  std::function<void(std::size_t)> work;  // the current call's, for worker w
+  std::uint64_t call = 0;                 // counts the calls, so that each worker runs each once
+  std::size_t taking_part = 0;            // workers 1..taking_part - 1 run the current call
+  std::size_t running = 0;
+  std::exception_ptr failure;
+  bool stop = false;
+  std::vector<std::jthread> threads;
+
+  void serve(std::size_t w) {
+    std::uint64_t seen = 0;
+    std::unique_lock lock(mutex);
+    for (;;) {
+      wake.wait(lock, [&] { return stop || call != seen; });
+      if (stop) return;
+      seen = call;
+      if (w >= taking_part) continue;
+      lock.unlock();
+      try {
+        work(w);
+      } catch (...) {
+        const std::lock_guard relock(mutex);
+        if (!failure) failure = std::current_exception();
+      }
+      lock.lock();
+      if (--running == 0) done.notify_one();
+    }
+  }
+
+  // work(0) on the calling thread and work(1..workers - 1) on the threads; returns when all have.
+  void run(std::size_t workers, std::function<void(std::size_t)> job) {
+    {
+      const std::lock_guard lock(mutex);
+      work = std::move(job);
+      taking_part = workers;
+      running = workers - 1;
+      failure = nullptr;
+      ++call;
+    }
+    wake.notify_all();
+    std::exception_ptr own;
+    try {
+      work(0);
+    } catch (...) {
+      own = std::current_exception();
+    }
+    std::unique_lock lock(mutex);
+    done.wait(lock, [&] { return running == 0; });
+    if (own) std::rethrow_exception(own);
+    if (failure) std::rethrow_exception(failure);
+  }
+
+  ~Threads() {
+    {
+      const std::lock_guard lock(mutex);
+      stop = true;
+    }
+    wake.notify_all();
+  }  // the jthreads join
+};
+
+DetectorPool::DetectorPool(DetectorInstance& first)
+    : first_(&first), threads_(std::make_unique<Threads>()) {}
+DetectorPool::DetectorPool(DetectorPool&&) noexcept = default;
+DetectorPool& DetectorPool::operator=(DetectorPool&&) noexcept = default;
+DetectorPool::~DetectorPool() = default;
 
 Result<DetectorPool> DetectorPool::create(DetectorInstance& first, const ComponentEntry& entry,
                                           int workers) {
@@ -24,6 +99,9 @@ Result<DetectorPool> DetectorPool::create(DetectorInstance& first, const Compone
     if (Status s = (*instance)->activate(); !s) return std::move(s).error();
     pool.extra_.push_back(std::move(instance).value());
   }
+  Threads& threads = *pool.threads_;
+  for (std::size_t w = 1; w < pool.extra_.size() + 1; ++w)
+    threads.threads.emplace_back([&threads, w] { threads.serve(w); });
   return pool;
 }
 
@@ -50,8 +128,11 @@ std::vector<Result<Detection>> DetectorPool::detect_all(const std::vector<const 
       open.push_back(i);
   }
   std::vector<int> assignment(scans.size(), -1);
+  std::vector<std::thread::id> ran_on(extra_.size() + 1);
   std::atomic<std::size_t> next{0};
-  auto work = [&](DetectorInstance& detector, std::size_t w) {
+  auto work = [&](std::size_t w) {
+    DetectorInstance& detector = w == 0 ? *first_ : *extra_[w - 1];
+    ran_on[w] = std::this_thread::get_id();
     for (std::size_t i : known[w]) {
       slots[i] = detector.detect(*scans[i]);
       assignment[i] = static_cast<int>(w);
@@ -61,12 +142,11 @@ std::vector<Result<Detection>> DetectorPool::detect_all(const std::vector<const 
       assignment[open[k]] = static_cast<int>(w);
     }
   };
-  {
-    std::vector<std::jthread> threads;
-    for (std::size_t w = 1; w < workers; ++w)
-      threads.emplace_back([&, w] { work(*extra_[w - 1], w); });
-    work(*first_, 0);
-  }  // joined
+  if (workers == 1)
+    work(0);
+  else
+    threads_->run(workers, work);
+  last_threads_ = std::move(ran_on);
   if (owner_.size() + open.size() > kOwnersKept) {
     std::map<const Scan*, int> kept;
     for (std::size_t i = 0; i < scans.size(); ++i)
