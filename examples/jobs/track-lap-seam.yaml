@@ -26,5 +26,5 @@ travel_angle_deg: 0
 run_in_mm: 40                 # the weld pass starts this far before the seam (look-ahead + 10)
 
 teach: { step_mm: 1, smoothing_mm: 4, min_confidence: 0.5 }
-tracker: { limit_mm: 5, window_mm: 2, max_slope: 0.2, grace_mm: 5, min_confidence: 0.5 }
+tracker: { limit_mm: 5, window_mm: 4, max_slope: 0.2, grace_mm: 5, min_confidence: 0.5 }
 # export: { position_variables: 20, points: 16 }   # to P020-P035 on a link with variables

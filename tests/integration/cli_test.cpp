@@ -356,6 +356,23 @@ TEST(Cli, TrackTeachesThePathAndTracksTheDisplacedSeamWithTheFocusOnTheEdge) {
   fs::remove_all(dir);
 }
 
+TEST(Cli, TheExampleTrackingJobKeepsTheFocusWithinTheLaserWeldingTargetOnEverySample) {
+  // examples/jobs/track-lap-seam.yaml with the true sensor: the tracker's median over 4 mm keeps
+  // every sample of the tracked pass within 0.06 mm (measured: 0.033 / 0.031 mm lateral /
+  // vertical; 0.050 / 0.049 mm with a median over 2 mm).
+  const fs::path dir =
+      fs::temp_directory_path() / ("seamtrack-track-job-" + std::to_string(::getpid()));
+  const CliRun r =
+      seamtrack("track '" + (kSourceDir / "examples/jobs/track-lap-seam.yaml").string() +
+                "' --calibration truth --out '" + dir.string() + "' --json -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto tracked = nlohmann::json::parse(r.out)["tracked_pass"]["positioning_error_mm"];
+  EXPECT_GT(tracked["samples"].get<int>(), 2000);
+  EXPECT_LT(tracked["lateral"]["max"].get<double>(), 0.045) << tracked;
+  EXPECT_LT(tracked["vertical"]["max"].get<double>(), 0.045) << tracked;
+  fs::remove_all(dir);
+}
+
 TEST(Cli, TrackStopsTheRobotWhenTheSeamEndsBeforeTheDrawnOne) {
   // The drawn seam runs 60 mm past the sheets' end (x = 900 in the base frame).
   const fs::path dir = fs::temp_directory_path() / ("seamtrack-lost-" + std::to_string(::getpid()));

@@ -114,6 +114,7 @@ TEST(Tracker, EveryCorrectionCarriesTheAgeOfItsData) {
 TEST(Tracker, HoldsTheLastCorrectionForTheGraceDistanceThenStops) {
   TrackerOptions options;
   options.grace_mm = 5;
+  options.window_mm = 2;  // the distances below are for a window of ±1 mm
   Tracker tracker = straight_tracker(options);
   VirtualRun run;
   run.seam = [](double) { return Eigen::Vector2d(0.8, 0.3); };

@@ -61,8 +61,10 @@ class LookAheadBuffer {
 };
 
 struct TrackerOptions {
-  double limit_mm = 5.0;        // largest correction, lateral and vertical each
-  double window_mm = 2.0;       // the median is taken over samples within ±window/2 of the torch
+  double limit_mm = 5.0;  // largest correction, lateral and vertical each
+  // The median is taken over samples within ±window/2 of the torch. 4 mm: the laser-welding
+  // focus's worst sample 0.050 mm against 0.072 mm with 2 mm (docs/tracking.md, session 14).
+  double window_mm = 4.0;
   double max_slope = 0.2;       // mm of correction change per mm travelled, at most
   double grace_mm = 5.0;        // seam loss: the last good correction is held this far
   double min_confidence = 0.5;  // weaker samples are buffered but not used
