@@ -41,10 +41,11 @@ double robust_sigma(const std::vector<double>& values) {
   return 1.4826 * median(std::move(deviations));
 }
 
-// The scan's points in the base frame on a grid of profiles (rows) by image columns.
+// The detector's large working buffers (huge_pages.hpp).
 template <class T>
 using Buffer = std::vector<T, HugePageAllocator<T>>;
 
+// The scan's points in the base frame on a grid of profiles (rows) by image columns.
 struct PointGrid {
   int rows = 0, cols = 0;
   Buffer<Eigen::Vector3d> points;
