@@ -596,18 +596,32 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
       errors[std::string(model::kParamNames[k])] = problem.solution[k] - truth[k];
     auto holdout = observe(*setup.detectors, scans, problem.solution, true);
     if (!holdout) return holdout.error();
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    // In the plate frame (each set's own user frame), and in the robot's base frame: what a weld
+    // path taught from measurements is in. The calibrated points and the calibrated plate pose
+    // move together, so an error of the hand-eye and the user frame that cancels in the first
+    // shows in the second. Both along the plate's axes.
+    const Eigen::Matrix3d plate_axes = model::user_frame_pose(truth).linear();
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero(), base_sum = Eigen::Vector3d::Zero();
     for (const ReferenceObservation& o : holdout->rows) {
       const Eigen::Vector3d d =
           model::user_point(problem.solution.data(), o.flange_in_base, o.u_px, o.v_px) -
           model::user_point(truth.data(), o.flange_in_base, o.u_px, o.v_px);
       sum += d.cwiseAbs2();
+      auto base = [&](const model::Parameters& q) {
+        return model::base_point(q.data(), o.flange_in_base,
+                                 model::sensor_point(q.data(), o.u_px, o.v_px));
+      };
+      base_sum += (plate_axes.transpose() * (base(problem.solution) - base(truth))).cwiseAbs2();
     }
     json truth_json = {{"parameter_errors", errors}, {"holdout_points", holdout->rows.size()}};
     if (!holdout->rows.empty()) {
-      holdout_rms = (sum / double(holdout->rows.size())).cwiseSqrt();
+      const double n = double(holdout->rows.size());
+      holdout_rms = (sum / n).cwiseSqrt();
       truth_json["holdout_rms_mm"] = {
           {"x", holdout_rms->x()}, {"y", holdout_rms->y()}, {"z", holdout_rms->z()}};
+      const Eigen::Vector3d base_rms = (base_sum / n).cwiseSqrt();
+      truth_json["holdout_base_rms_mm"] = {
+          {"x", base_rms.x()}, {"y", base_rms.y()}, {"z", base_rms.z()}};
     }
     result["truth"] = truth_json;
   }

@@ -27,6 +27,13 @@ TEST_F(Calibrate, SmallPlateFromTheDatasheetMeetsTheHoldOutTargets) {
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["y"].get<double>(), 0.02);
   // Tighter than the target along Z: the centres' height from the whole scan's plane gave 0.018.
   EXPECT_LE(j["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.012);
+  // The same observations in the robot's base frame, where the user frame's error does not
+  // cancel (this seed with the paper's plan: 0.007 / 0.040 / 0.054 mm).
+  for (const char* axis : {"x", "y", "z"}) {
+    const double base = j["truth"]["holdout_base_rms_mm"][axis].get<double>();
+    EXPECT_GT(base, 0) << axis;
+    EXPECT_LT(base, 0.1) << axis;
+  }
   for (const char* file : {"cal/calibration.json", "cal/history.sqlite", "cal/report/report.html",
                            "cal/report/histogram-x.png", "cal/report/plate.ply"})
     EXPECT_TRUE(fs::exists(dir_ / file)) << file;
