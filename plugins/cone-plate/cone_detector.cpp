@@ -73,6 +73,7 @@ void reserve_spare(std::vector<T, A>& v, std::size_t n) {
 // (OpenCV writes its results into a matrix of the right size and type in place).
 template <class T>
 cv::Mat matrix_over(Buffer<T>& buffer, int rows, int cols, int type) {
+  CV_Assert(CV_ELEM_SIZE(type) == sizeof(T));
   const std::size_t size = std::size_t(rows) * std::size_t(cols);
   reserve_spare(buffer, size);
   buffer.resize(size);

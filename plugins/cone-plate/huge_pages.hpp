@@ -3,7 +3,9 @@
 // 2 MB and marked for transparent huge pages, so that touching it the first time costs one page
 // fault per 2 MB instead of one per 4 kB. On a virtual machine a fault costs 5 to 10 us: a
 // thread's first scan spent some 0.1 s in them. Where the kernel gives no huge pages (THP
-// "never"), or the mapping fails, it falls back to ordinary memory.
+// "never"), the mapping is ordinary memory; a failed mapping is std::bad_alloc, as from new.
+// Under THP's "madvise" defrag a first touch may compact memory: for working buffers, not for
+// real-time paths.
 #pragma once
 
 #include <sys/mman.h>
@@ -49,7 +51,10 @@ struct HugePageAllocator {
       munmap(p, rounded(bytes));
   }
 
-  friend bool operator==(const HugePageAllocator&, const HugePageAllocator&) { return true; }
+  template <class U>
+  bool operator==(const HugePageAllocator<U>& /*other*/) const {
+    return true;  // stateless: any one frees what another allocated
+  }
 
  private:
   static std::size_t rounded(std::size_t bytes) {

@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <thread>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "fixture_paths.hpp"
@@ -143,10 +145,12 @@ TEST(DetectorPool, TheWorkersThreadsLiveFromCallToCall) {
   std::vector<const Scan*> inputs;
   for (const Scan& s : scans) inputs.push_back(&s);
   pool->detect_all(inputs);
-  const std::vector<std::thread::id> first_call = pool->last_threads();
+  // Kernel thread ids: unlike std::thread::id, a new thread does not get the id of one that ended.
+  const std::vector<long> first_call = pool->last_threads();
+  const std::vector<int> first_assignment = pool->last_assignment();
   ASSERT_EQ(first_call.size(), 3u);
-  EXPECT_EQ(first_call[0], std::this_thread::get_id());
-  EXPECT_NE(first_call[1], std::this_thread::get_id());
+  EXPECT_EQ(first_call[0], static_cast<long>(gettid()));
+  EXPECT_NE(first_call[1], first_call[0]);
   EXPECT_NE(first_call[1], first_call[2]);
   // A second call, and a third with fewer scans than workers: the same threads again, each scan
   // on the worker that detected it before, and every result right.
@@ -157,11 +161,12 @@ TEST(DetectorPool, TheWorkersThreadsLiveFromCallToCall) {
     for (std::size_t k = 0; k < results.size(); ++k)
       EXPECT_EQ(results[k]->features[0].point.y(), call[k]->profiles[0].points[1].v);
     for (std::size_t w = 0; w < 3; ++w) {
-      if (pool->last_threads()[w] != std::thread::id{}) {
+      if (pool->last_threads()[w] != 0) {
         EXPECT_EQ(pool->last_threads()[w], first_call[w]) << "worker " << w;
       }
     }
   }
+  EXPECT_EQ(pool->last_assignment()[0], first_assignment[5]);
 }
 
 TEST(DetectorPool, ZeroWorkersMeansOnePerCore) {

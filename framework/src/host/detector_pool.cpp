@@ -7,7 +7,10 @@
 #include <functional>
 #include <mutex>
 #include <optional>
+#include <system_error>
 #include <thread>
+
+#include <unistd.h>
 
 #include <fmt/format.h>
 
@@ -65,6 +68,7 @@ struct DetectorPool::Threads {
     }
     std::unique_lock lock(mutex);
     done.wait(lock, [&] { return running == 0; });
+    work = nullptr;  // it refers to the caller's locals
     if (own) std::rethrow_exception(own);
     if (failure) std::rethrow_exception(failure);
   }
@@ -100,8 +104,13 @@ Result<DetectorPool> DetectorPool::create(DetectorInstance& first, const Compone
     pool.extra_.push_back(std::move(instance).value());
   }
   Threads& threads = *pool.threads_;
-  for (std::size_t w = 1; w < pool.extra_.size() + 1; ++w)
-    threads.threads.emplace_back([&threads, w] { threads.serve(w); });
+  try {
+    for (std::size_t w = 1; w < pool.extra_.size() + 1; ++w)
+      threads.threads.emplace_back([&threads, w] { threads.serve(w); });
+  } catch (const std::system_error& e) {
+    return make_error(ErrorCode::internal,
+                      fmt::format("cannot start the detection threads: {}", e.what()), entry.id);
+  }
   return pool;
 }
 
@@ -128,11 +137,11 @@ std::vector<Result<Detection>> DetectorPool::detect_all(const std::vector<const 
       open.push_back(i);
   }
   std::vector<int> assignment(scans.size(), -1);
-  std::vector<std::thread::id> ran_on(extra_.size() + 1);
+  std::vector<long> ran_on(extra_.size() + 1, 0);
   std::atomic<std::size_t> next{0};
   auto work = [&](std::size_t w) {
     DetectorInstance& detector = w == 0 ? *first_ : *extra_[w - 1];
-    ran_on[w] = std::this_thread::get_id();
+    ran_on[w] = static_cast<long>(gettid());
     for (std::size_t i : known[w]) {
       slots[i] = detector.detect(*scans[i]);
       assignment[i] = static_cast<int>(w);

@@ -6,7 +6,6 @@
 
 #include <map>
 #include <memory>
-#include <thread>
 #include <vector>
 
 #include "seamtrack/host/instance.hpp"
@@ -31,11 +30,12 @@ class DetectorPool {
   [[nodiscard]] int workers() const { return static_cast<int>(extra_.size()) + 1; }
   // The worker that detected each scan of the last call (0 is the calling thread).
   [[nodiscard]] const std::vector<int>& last_assignment() const { return last_assignment_; }
-  // The thread each worker ran on in the last call (a default id for a worker left idle). The
-  // workers beyond the calling thread live as long as the pool: a detector's working memory,
-  // tens of megabytes for a scan, stays mapped from call to call instead of being faulted in
-  // afresh by a new thread every time.
-  [[nodiscard]] const std::vector<std::thread::id>& last_threads() const { return last_threads_; }
+  // The kernel thread id (gettid) each worker ran on in the last call (0 for a worker left idle).
+  // The workers beyond the calling thread live as long as the pool: a detector's working memory
+  // (tens of megabytes for a scan, kept per thread) stays mapped from call to call instead of
+  // being faulted in afresh by a new thread every time; it goes when its thread ends (with the
+  // pool, but for the calling thread's).
+  [[nodiscard]] const std::vector<long>& last_threads() const { return last_threads_; }
 
   DetectorPool(DetectorPool&&) noexcept;
   DetectorPool& operator=(DetectorPool&&) noexcept;
@@ -46,8 +46,8 @@ class DetectorPool {
   explicit DetectorPool(DetectorInstance& first);
   DetectorInstance* first_;
   std::vector<std::unique_ptr<DetectorInstance>> extra_;
-  std::unique_ptr<Threads> threads_;  // one per extra instance
-  std::vector<std::thread::id> last_threads_;
+  std::unique_ptr<Threads> threads_;  // a thread per extra instance
+  std::vector<long> last_threads_;
   // The worker of every scan detected so far (up to kOwnersKept; then those of the last call).
   std::map<const Scan*, int> owner_;
   std::vector<int> last_assignment_;
