@@ -603,15 +603,17 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
     const Eigen::Matrix3d plate_axes = model::user_frame_pose(truth).linear();
     Eigen::Vector3d sum = Eigen::Vector3d::Zero(), base_sum = Eigen::Vector3d::Zero();
     for (const ReferenceObservation& o : holdout->rows) {
-      const Eigen::Vector3d d =
-          model::user_point(problem.solution.data(), o.flange_in_base, o.u_px, o.v_px) -
-          model::user_point(truth.data(), o.flange_in_base, o.u_px, o.v_px);
-      sum += d.cwiseAbs2();
       auto base = [&](const model::Parameters& q) {
         return model::base_point(q.data(), o.flange_in_base,
                                  model::sensor_point(q.data(), o.u_px, o.v_px));
       };
-      base_sum += (plate_axes.transpose() * (base(problem.solution) - base(truth))).cwiseAbs2();
+      const Eigen::Vector3d calibrated = base(problem.solution), true_point = base(truth);
+      base_sum += (plate_axes.transpose() * (calibrated - true_point)).cwiseAbs2();
+      // user_point's last step, from the base points just computed.
+      sum += (model::inverse_transform_point(problem.solution.data() + model::kUserFrameOffset,
+                                             calibrated) -
+              model::inverse_transform_point(truth.data() + model::kUserFrameOffset, true_point))
+                 .cwiseAbs2();
     }
     json truth_json = {{"parameter_errors", errors}, {"holdout_points", holdout->rows.size()}};
     if (!holdout->rows.empty()) {
