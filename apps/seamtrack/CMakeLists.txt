@@ -3,6 +3,7 @@ add_executable(seamtrack
   main.cpp
   output.cpp
   calibration_job.cpp
+  calibration_plan.cpp
   command_bench.cpp
   command_calibrate.cpp
   command_check.cpp
@@ -40,4 +41,8 @@ if(SEAMTRACK_BUILD_TESTS AND BUILD_TESTING)
   add_executable(weld_inspection_tests weld_inspection.cpp weld_inspection_test.cpp)
   target_link_libraries(weld_inspection_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
   gtest_discover_tests(weld_inspection_tests DISCOVERY_TIMEOUT 60)
+  add_executable(calibration_plan_tests calibration_plan.cpp calibration_plan_test.cpp)
+  target_include_directories(calibration_plan_tests PRIVATE ${PROJECT_SOURCE_DIR}/framework/include)
+  target_link_libraries(calibration_plan_tests PRIVATE Eigen3::Eigen fmt::fmt GTest::gtest_main)
+  gtest_discover_tests(calibration_plan_tests DISCOVERY_TIMEOUT 60)
 endif()

@@ -201,7 +201,7 @@ Result<CalibrationSettings> parse_calibration_settings(const YAML::Node& section
   };
   const std::vector<std::string> known = {
       "detector",      "optimiser",        "plate_pose", "distance_mm", "tilt_deg", "speed_mm_s",
-      "holdout_poses", "dev_threshold_mm", "max_rounds", "priors",      "threads"};
+      "holdout_poses", "dev_threshold_mm", "max_rounds", "priors",      "threads",  "turned"};
   for (const auto& item : section) {
     const auto key = item.first.as<std::string>();
     if (std::find(known.begin(), known.end(), key) == known.end())
@@ -212,6 +212,7 @@ Result<CalibrationSettings> parse_calibration_settings(const YAML::Node& section
     if (section["detector"]) s.detector = section["detector"].as<std::string>();
     if (section["optimiser"]) s.optimiser = section["optimiser"].as<std::string>();
     if (section["priors"]) s.priors = section["priors"].as<bool>();
+    if (section["turned"]) s.turned = section["turned"].as<bool>();
     if (const YAML::Node pose = section["plate_pose"]; pose) {
       const auto v = pose.as<std::vector<double>>();
       if (v.size() != 6)
@@ -240,62 +241,6 @@ Result<CalibrationSettings> parse_calibration_settings(const YAML::Node& section
     return make_error(ErrorCode::invalid_argument, text);
   }
   return s;
-}
-
-std::vector<PlannedPose> plan_calibration_poses(const Eigen::Vector2d& plate_size_mm,
-                                                double centre_y_mm, double near_mm, double far_mm,
-                                                double tilt_deg, int holdout) {
-  std::vector<PlannedPose> plan;
-  const double half = plate_size_mm.x() / 2 + 5;
-  auto add = [&](double distance, double rx, double ry, bool is_holdout) {
-    PlannedPose p;
-    p.distance_mm = distance;
-    p.rx_deg = rx;
-    p.ry_deg = ry;
-    p.holdout = is_holdout;
-    p.name = fmt::format("{}d{:+.0f}{}{}", is_holdout ? "hold-out " : "", distance,
-                         rx != 0 ? fmt::format(" rx{:+.0f}", rx) : "",
-                         ry != 0 ? fmt::format(" ry{:+.0f}", ry) : (rx == 0 ? " level" : ""));
-    // Level: X_S along +X (the travel), Z_S down; tilted about the plate's X and Y through the
-    // pass's line; the working point `distance` back along the tilted view from the surface.
-    const Eigen::Matrix3d tilt =
-        (Eigen::AngleAxisd(ry * std::numbers::pi / 180, Eigen::Vector3d::UnitY()) *
-         Eigen::AngleAxisd(rx * std::numbers::pi / 180, Eigen::Vector3d::UnitX()))
-            .toRotationMatrix();
-    Pose sensor = Pose::Identity();
-    sensor.linear() = tilt * Eigen::Vector3d(1, -1, -1).asDiagonal();
-    const Eigen::Vector3d back = tilt * Eigen::Vector3d(0, 0, distance);
-    p.sensor_from = sensor;
-    p.sensor_from.translation() = Eigen::Vector3d(-half, centre_y_mm, 0) + back;
-    p.sensor_to = sensor;
-    p.sensor_to.translation() = Eigen::Vector3d(half, centre_y_mm, 0) + back;
-    plan.push_back(p);
-  };
-  for (double distance : {-near_mm, 0.0, far_mm}) {
-    add(distance, 0, 0, false);
-    add(distance, tilt_deg, 0, false);
-    add(distance, -tilt_deg, 0, false);
-    add(distance, 0, tilt_deg, false);
-    add(distance, 0, -tilt_deg, false);
-  }
-  // Every other pass the other way along X: a camera/robot time offset then shifts the plate
-  // forward in one and back in the next, instead of shifting the whole plate (which the user
-  // frame would absorb, leaving a hidden error along the travel).
-  for (std::size_t i = 1; i < plan.size(); i += 2)
-    std::swap(plan[i].sensor_from, plan[i].sensor_to);
-  // Hold-out poses between the planned ones, tilted about both axes at once.
-  const double h = tilt_deg / 2;
-  const std::array<std::array<double, 3>, 8> extra = {{{-near_mm / 2, h, h},
-                                                       {far_mm / 2, -h, -h},
-                                                       {far_mm / 2, h, -h},
-                                                       {-near_mm / 2, -h, h},
-                                                       {0, h, h},
-                                                       {0, -h, -h},
-                                                       {-near_mm / 2, 0, -h},
-                                                       {far_mm / 2, h, 0}}};
-  for (int i = 0; i < holdout && i < int(extra.size()); ++i)
-    add(extra[std::size_t(i)][0], extra[std::size_t(i)][1], extra[std::size_t(i)][2], true);
-  return plan;
 }
 
 Result<CalibrationSetup> prepare_calibration(CellSession& session,
@@ -356,11 +301,11 @@ Result<CalibrationSetup> prepare_calibration(CellSession& session,
   centre_y /= 3;
   const std::vector<PlannedPose> plan =
       plan_calibration_poses(plate->geometry().size_mm, centre_y, near, far, settings.tilt_deg,
-                             session.world ? settings.holdout_poses : 0);
+                             session.world ? settings.holdout_poses : 0, settings.turned);
   out.say(
-      "calibrating on `{}`: {} poses ({} mm nearer, {} mm farther than the working point, "
-      "tilts {} deg){}",
-      plate->name(), 15, near, far, settings.tilt_deg,
+      "calibrating on `{}`: {} poses ({:.1f} mm nearer, {:.1f} mm farther than the working point, "
+      "tilts {} deg{}){}",
+      plate->name(), 15, near, far, settings.tilt_deg, settings.turned ? ", half turned" : "",
       plan.size() > 15 ? fmt::format(" + {} hold-out", plan.size() - 15) : "");
 
   // Scan.
@@ -578,7 +523,10 @@ Result<json> run_calibration(CellSession& session, const CalibrationSettings& se
                          {"message", summary.message},
                          {"iterations", summary.iterations}};
   result["plate"] = plate->name();
-  result["plan"] = {{"nearer_mm", near}, {"farther_mm", far}, {"tilt_deg", settings.tilt_deg}};
+  result["plan"] = {{"nearer_mm", near},
+                    {"farther_mm", far},
+                    {"tilt_deg", settings.tilt_deg},
+                    {"turned", settings.turned}};
   json parameters = json::object();
   for (std::size_t k = 0; k < model::kParamCount; ++k)
     parameters[std::string(model::kParamNames[k])] = problem.solution[k];

@@ -12,6 +12,7 @@
 #include <yaml-cpp/yaml.h>
 #include <nlohmann/json.hpp>
 
+#include "calibration_plan.hpp"
 #include "cell_session.hpp"
 #include "output.hpp"
 #include "seamtrack/detector.hpp"
@@ -31,6 +32,8 @@ struct CalibrationSettings {
   bool plate_pose_given = false;
   double distance_mm = 60;  // the paper's -60 / 0 / +60 mm, clipped to the sensor's range
   double tilt_deg = 10;     // the paper's +-10 deg about X and Y of the plate
+  bool turned = false;      // every other pair of passes with the sensor turned 180 deg about
+                        // the plate's normal (fixes the hand-eye along the plate; not the paper's)
   double speed_mm_s = 30;
   int holdout_poses = 4;  // virtual cell: extra poses for evaluation only
   double dev_threshold_mm = 0.1;
@@ -41,20 +44,6 @@ struct CalibrationSettings {
 
 // Reads the section (absent: defaults); every problem is reported with its key path.
 Result<CalibrationSettings> parse_calibration_settings(const YAML::Node& section);
-
-// One scan pass of the plan, in the plate frame: the sensor frame at both ends.
-struct PlannedPose {
-  std::string name;  // "d-60 level", "d+0 rx+10", ...
-  double distance_mm = 0, rx_deg = 0, ry_deg = 0;
-  Pose sensor_from = Pose::Identity(), sensor_to = Pose::Identity();  // plate frame
-  bool holdout = false;
-};
-
-// The 15 poses (3 distances x level, +-tilt about X, +-tilt about Y), passes along X over the
-// plate through the large holes, plus `holdout` extra poses.
-std::vector<PlannedPose> plan_calibration_poses(const Eigen::Vector2d& plate_size_mm,
-                                                double centre_y_mm, double near_mm, double far_mm,
-                                                double tilt_deg, int holdout);
 
 // One pose's scan: what the detector needs, kept for the re-detection rounds.
 struct PoseScan {

@@ -81,14 +81,11 @@ TEST_F(Calibrate, ImageModeThroughTheLineExtractionMeetsTheSmallPlateTargets) {
 }
 
 // The plate's pose in the base (the user frame) is where the calibration's base-frame error shows:
-// the hold-out, in the plate frame, does not see it. The paper's +-10 deg turn the hand-eye
-// against it by 0.17 of an offset; +-15 deg fixes it better (docs/calibration.md, the base frame).
-TEST_F(Calibrate, TheWidePlanFixesThePlatesPoseInTheBaseBetterThanThePapers) {
-  auto user_error = [](const json& j) {
-    const json& e = j["truth"]["parameter_errors"];
-    return std::hypot(e["user_x_mm"].get<double>(), e["user_y_mm"].get<double>(),
-                      e["user_z_mm"].get<double>());
-  };
+// the hold-out in the plate frame does not see it, `truth.holdout_base_rms_mm` does. The paper's
+// +-10 deg, always the same way round, fix the hand-eye against the user frame poorly; the
+// welding plan (+-30 deg, half the passes turned about the plate's normal) fixes it along all
+// three axes (docs/calibration.md, "Turning the sensor").
+TEST_F(Calibrate, TheWeldingPlanFixesTheHandEyeInTheBaseFrameBetterThanThePapers) {
   const json paper = calibrate(fs::path(kSourceDir) / "examples/cells/calibrate-small-plate.yaml");
   const json wide =
       calibrate(fs::path(kSourceDir) / "examples/cells/calibrate-small-plate-wide.yaml");
@@ -96,12 +93,24 @@ TEST_F(Calibrate, TheWidePlanFixesThePlatesPoseInTheBaseBetterThanThePapers) {
   EXPECT_TRUE(wide["converged"].get<bool>());
   EXPECT_TRUE(wide["accepted"].get<bool>()) << wide["warnings"].dump(1);
   EXPECT_EQ(wide["poses"].get<int>(), 15);
+  EXPECT_TRUE(wide["plan"]["turned"].get<bool>());
+  EXPECT_FALSE(paper["plan"]["turned"].get<bool>());
+  const json& base = wide["truth"]["holdout_base_rms_mm"];
+  const json& paper_base = paper["truth"]["holdout_base_rms_mm"];
+  std::printf("hold-out in the base frame X / Y / Z: paper's plan %.4f / %.4f / %.4f mm, "
+              "welding plan %.4f / %.4f / %.4f mm\n",
+              paper_base["x"].get<double>(), paper_base["y"].get<double>(),
+              paper_base["z"].get<double>(), base["x"].get<double>(), base["y"].get<double>(),
+              base["z"].get<double>());
+  // Measured (seed 7): paper 0.0072 / 0.0400 / 0.0539 mm, welding plan 0.0104 / 0.0128 / 0.0074.
+  // Over seeds 1-20 the welding plan's worst were 0.020 / 0.025 / 0.042 mm.
+  EXPECT_LE(base["x"].get<double>(), 0.02);
+  EXPECT_LE(base["y"].get<double>(), 0.02);
+  EXPECT_LE(base["z"].get<double>(), 0.02);
+  EXPECT_LT(base["y"].get<double>(), 0.5 * paper_base["y"].get<double>());
+  EXPECT_LT(base["z"].get<double>(), 0.5 * paper_base["z"].get<double>());
   EXPECT_LE(wide["truth"]["holdout_rms_mm"]["y"].get<double>(), 0.02);
   EXPECT_LE(wide["truth"]["holdout_rms_mm"]["z"].get<double>(), 0.02);
-  std::printf("user frame error: paper's plan %.4f mm, +-15 deg %.4f mm\n", user_error(paper),
-              user_error(wide));
-  // Measured (seed 7): 0.078 and 0.049 mm.
-  EXPECT_LT(user_error(wide), 0.8 * user_error(paper));
 }
 
 }  // namespace
