@@ -1,6 +1,6 @@
 # The paper's lap-seam validation on the virtual cell (docs/seam.md). The head is the one of
 # calibrate-small-plate.yaml (the same seed draws the same true sensor), so its calibration is
-# "the calibration the cell has"; for welding, with the plan tilted +-15 deg (docs/seam.md):
+# "the calibration the cell has"; for welding, with the welding plan (+-30 deg, half turned; docs/seam.md):
 #   seamtrack calibrate examples/cells/calibrate-small-plate-wide.yaml --out cal
 #   seamtrack validate lap-seam examples/cells/validate-lap-seam.yaml --calibration cal/calibration.json
 cell: validate-lap-seam
