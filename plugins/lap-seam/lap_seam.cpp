@@ -70,10 +70,12 @@ class LapSeamDetector final : public Detector {
   Result<Detection> detect(const Scan& scan) override {
     Detection detection;
     pf::DetectionTally tally;
+    const std::optional<lap_seam::Optics> optics = optics_of(scan);
     for (std::size_t k = 0; k < scan.profiles.size(); ++k) {
       if (Status s = pf::sensor_points(scan, k, "lap-seam", points_, &intensity_); !s)
         return s.error();
-      const lap_seam::Result r = lap_seam::detect_lap_edge(points_, options_, intensity_);
+      const lap_seam::Result r =
+          lap_seam::detect_lap_edge(points_, options_, intensity_, optics ? &*optics : nullptr);
       if (!r.edge) {
         tally.last_reason = r.message;
         continue;
@@ -114,6 +116,23 @@ class LapSeamDetector final : public Detector {
   }
 
  private:
+  // The head's geometry from the scan's parameters, for the edge's parallax; none without them.
+  static std::optional<lap_seam::Optics> optics_of(const Scan& scan) {
+    if (!scan.parameters) return std::nullopt;
+    const model::Parameters p = *scan.parameters;
+    lap_seam::Optics o;
+    o.column = [p](const pf::Point& yz) -> std::optional<double> {
+      const auto pixel = model::image_point(p, Eigen::Vector3d(0, yz.x(), yz.y()));
+      if (!pixel) return std::nullopt;
+      return pixel->x();
+    };
+    const Eigen::Vector3d laser = model::laser_origin_in_sensor(p);
+    const Eigen::Vector3d camera = model::camera_centre_in_sensor(p);
+    o.laser = {laser.y(), laser.z()};
+    o.camera = {camera.y(), camera.z()};
+    return o;
+  }
+
   lap_seam::Options options_;
   double min_confidence_ = 0;
   std::vector<pf::Point> points_;

@@ -36,10 +36,33 @@ double covered_part(std::span<const float> intensity, const pf::Segment& s, std:
   return reference > 0 ? std::clamp(intensity[end] / reference, 0.0, 1.5) : 1.0;
 }
 
+// How much farther from the upper sheet, in columns of the lower sheet, its dark part ends than
+// the edge's own column place. The lower sheet is dark up to the farthest of: the face's foot
+// (square below the edge), where the camera's view past the edge meets it (the edge runs along
+// X_S, so the camera counts by its projection on the plane), and the laser's shadow of the edge.
+// 0 where a column cannot be computed.
+double dark_parallax(const Optics& optics, const pf::Line& lower, const Point& edge,
+                     const Point& toward) {
+  std::array<Point, 3> ends = {lower.project(edge), edge, edge};
+  const std::array<Point, 2> from = {optics.camera, optics.laser};
+  for (std::size_t k = 0; k < 2; ++k) {
+    const pf::Line ray{edge, (edge - from[k]).normalized()};
+    if (auto at = pf::intersect(ray, lower, 1.0)) ends[k + 1] = *at;
+  }
+  Point dark = ends[0];
+  for (const Point& p : ends)
+    if (p.dot(toward) > dark.dot(toward)) dark = p;
+  const auto u_edge = optics.column(edge), u_dark = optics.column(dark),
+             u_next = optics.column(dark + 0.05 * toward);
+  if (!u_edge || !u_dark || !u_next || *u_next == *u_dark) return 0.0;
+  const double sign = *u_next > *u_dark ? 1.0 : -1.0;  // columns counted away from the upper sheet
+  return sign * (*u_dark - *u_edge);
+}
+
 }  // namespace
 
 Result detect_lap_edge(std::span<const Point> raw, const Options& o,
-                       std::span<const float> raw_intensity) {
+                       std::span<const float> raw_intensity, const Optics* optics) {
   Result result;
   if (raw.size() < 2 * o.segments.min_points) {
     result.message = fmt::format("{} points: too few for two surfaces", raw.size());
@@ -143,6 +166,21 @@ Result detect_lap_edge(std::span<const Point> raw, const Options& o,
       double lower_part = 1.0;
       if (next_column) lower_part = covered_part(intensity, lower, lower_first);
       offset += 1.0 - lower_part;
+      // With the parallax δ (columns the lower sheet's dark part reaches past the edge's own
+      // column place): while the edge is in the upper sheet's last column, the next column's dark
+      // part is at most δ and says nothing the coverage does not; once the edge is in the next
+      // column, its dark part is the part on the upper sheet's side plus δ. So the dark part
+      // counts only beyond δ. Noise below 0 still counts both ways (as without the parallax, the
+      // mean over profiles stays unbiased). δ is recomputed once at the placed edge.
+      if (optics && optics->column && next_column) {
+        const double dark = 1.0 - lower_part;
+        for (int pass = 0; pass < 2; ++pass) {
+          const Point at = upper_end + offset * spacing * toward;
+          const double parallax =
+              std::max(0.0, dark_parallax(*optics, lower.line, at, toward));
+          offset = upper_part - 0.5 + dark - std::clamp(dark, 0.0, parallax);
+        }
+      }
       e.edge_coverage = upper_part;
     }
     e.edge = upper_end + offset * spacing * toward;

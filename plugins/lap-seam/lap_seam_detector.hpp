@@ -4,6 +4,7 @@
 // Pure: no state, any thread.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -44,10 +45,20 @@ struct Result {
   std::string message;  // why there is none, or what lowered the confidence
 };
 
+// The head's geometry in the laser plane (sensor frame y, z), for the parallax at the edge: where
+// a point falls in the camera's columns, and where the laser's apex and the camera's centre are
+// (the camera's projected along X_S, the seam's direction). Without it the lower sheet's dark
+// part is taken to end at the edge's own column place.
+struct Optics {
+  std::function<std::optional<double>(const Point&)> column;  // (y, z) -> image column u, px
+  Point laser = Point::Zero();
+  Point camera = Point::Zero();
+};
+
 // `intensity`, when given, is each point's stripe peak (ProfilePoint::intensity), in the points'
 // order: the upper sheet's last column, lit in proportion to the part of it the sheet covers,
 // then places the edge within that column.
 Result detect_lap_edge(std::span<const Point> points, const Options& options,
-                       std::span<const float> intensity = {});
+                       std::span<const float> intensity = {}, const Optics* optics = nullptr);
 
 }  // namespace seamtrack::lap_seam

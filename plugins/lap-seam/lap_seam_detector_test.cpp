@@ -62,10 +62,9 @@ Point true_edge(const Pose& sensor_in_scene, double top_z) {
 class RenderedLapJoint {
  public:
   explicit RenderedLapJoint(std::shared_ptr<const world::Scene> scene,
-                            virtual_cell::NoiseModel noise = virtual_cell::NoiseModel::paper())
-      : scene_(std::move(scene)),
-        truth_(virtual_cell::virtual_head_datasheet()),
-        renderer_(scene_, truth_, camera_, noise, 11) {}
+                            virtual_cell::NoiseModel noise = virtual_cell::NoiseModel::paper(),
+                            model::Parameters truth = virtual_cell::virtual_head_datasheet())
+      : scene_(std::move(scene)), truth_(truth), renderer_(scene_, truth_, camera_, noise, 11) {}
 
   // The profile seen from `pose`, through the image and the line extraction, in the sensor frame.
   std::vector<Point> profile(const Pose& pose) {
@@ -187,6 +186,68 @@ TEST(LapSeamDetector, TheLastColumnsBrightnessPlacesTheEdgeWithinTheColumn) {
     EXPECT_GT(worst_points, 0.02) << c.name;  // the quantisation is there to remove
     EXPECT_LT(worst_intensity, 0.012) << c.name;
   }
+}
+
+// The head's optics for the detector, from its parameters (as the plugin makes them).
+Optics optics_of(const model::Parameters& p) {
+  Optics o;
+  o.column = [p](const Point& yz) -> std::optional<double> {
+    const auto pixel = model::image_point(p, Eigen::Vector3d(0, yz.x(), yz.y()));
+    if (!pixel) return std::nullopt;
+    return pixel->x();
+  };
+  const Eigen::Vector3d laser = model::laser_origin_in_sensor(p);
+  const Eigen::Vector3d camera = model::camera_centre_in_sensor(p);
+  o.laser = {laser.y(), laser.z()};
+  o.camera = {camera.y(), camera.z()};
+  return o;
+}
+
+// Seeded true heads, each tilted by its true hand-eye's rotation off the datasheet (as on a cell,
+// where the flange is square to the sheets and the head is not), the edge at ten places within a
+// column, no noise: the tracker holds the edge at one place along the line, so the bias at each
+// place is what it gets. Tilted, the lower sheet's dark part ends up to 0.2 of a column past the
+// edge's own column place (the parallax the optics model), the upper sheet's face can be lit and
+// seen nearly edge-on, and the edge can fall on one of the renderer's fan rays: before session
+// 15 the worst places were 0.016-0.044 mm off on these heads.
+TEST(LapSeamDetector, TheEdgeHoldsAtEveryPlaceInTheColumnOnTiltedHeads) {
+  const double column_mm = 0.09;
+  const model::Parameters datasheet = virtual_cell::virtual_head_datasheet();
+  double worst_all = 0, worst_without = 0;
+  for (const std::uint64_t seed : {4, 7, 8, 13, 15, 19}) {
+    const model::Parameters truth = virtual_cell::perturbed_sensor(datasheet, seed);
+    const Eigen::Matrix3d tilt =
+        model::hand_eye_pose(datasheet).linear().transpose() * model::hand_eye_pose(truth).linear();
+    RenderedLapJoint cell(lap_scene(), virtual_cell::NoiseModel::none(), truth);
+    const Optics optics = optics_of(truth);
+    double worst = 0, without = 0;
+    for (int step = 0; step < 10; ++step) {
+      double sum = 0, sum_without = 0;
+      const int n = 2;
+      for (int k = 0; k < n; ++k) {
+        Pose pose = pose_on_edge(cell.scene(), 0.3 + 0.2 * k, 0, 0, 0);
+        pose.linear() = pose.linear() * tilt;
+        pose.translation() += (0.1 * step * column_mm) * pose.linear().col(1);
+        const std::vector<Point> pts = cell.profile(pose);
+        const Result r = detect_lap_edge(pts, Options{}, cell.intensity(), &optics);
+        const Result r0 = detect_lap_edge(pts, Options{}, cell.intensity());
+        ASSERT_TRUE(r.edge && r0.edge) << seed << " " << step;
+        const double truth_y = true_edge(pose, 2.0).x();
+        sum += r.edge->edge.x() - truth_y;
+        sum_without += r0.edge->edge.x() - truth_y;
+      }
+      worst = std::max(worst, std::abs(sum / n));
+      without = std::max(without, std::abs(sum_without / n));
+    }
+    std::printf(
+        "seed %2d head: worst edge error over the column %.4f mm (%.4f mm without the "
+        "optics)\n",
+        int(seed), worst, without);
+    worst_all = std::max(worst_all, worst);
+    worst_without = std::max(worst_without, without);
+  }
+  EXPECT_LT(worst_all, 0.004);
+  EXPECT_GT(worst_without, 0.015);  // the parallax is there to model
 }
 
 TEST(LapSeamDetector, InclinationFollowsTheTiltAboutTheWeldDirection) {

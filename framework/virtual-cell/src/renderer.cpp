@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <numbers>
+#include <optional>
 #include <span>
 
 #include "random.hpp"
@@ -160,11 +161,11 @@ void LaserRenderer::fill_bent(const Pose& sensor_in_scene, const Sample& a, cons
   fill_bent(sensor_in_scene, mid, b, depth - 1, piece, columns);
 }
 
-void LaserRenderer::cover_end(const Sample& inner, const Sample& end, int piece,
-                              std::vector<StripeColumn>& columns) const {
+void LaserRenderer::cover_end(const Sample& inner, const Sample& end, bool toward_larger_u,
+                              int piece, std::vector<StripeColumn>& columns) const {
   const long u = std::lround(end.u);  // column u spans [u - 1/2, u + 1/2]
-  if (u < 0 || u >= settings_.width || inner.u == end.u) return;
-  const double coverage = inner.u < end.u ? end.u - (u - 0.5) : (u + 0.5) - end.u;
+  if (u < 0 || u >= settings_.width) return;
+  const double coverage = toward_larger_u ? (u + 0.5) - end.u : end.u - (u - 0.5);
   StripeColumn& c = columns[std::size_t(u)];
   if (c.piece == piece) {
     // The piece covers the column's centre and lit it in full.
@@ -174,7 +175,8 @@ void LaserRenderer::cover_end(const Sample& inner, const Sample& end, int piece,
              !c.lit() || c.intensity < intensity) {
     // It reaches into the column short of its centre: the light comes from the covered part,
     // and its centre row is the stripe's in the middle of that part.
-    const double s = std::min(1.0, 0.5 * coverage / std::abs(inner.u - end.u));
+    const double s =
+        inner.u == end.u ? 0.0 : std::min(1.0, 0.5 * coverage / std::abs(inner.u - end.u));
     c.v = static_cast<float>(end.v + s * (inner.v - end.v));
     c.intensity = static_cast<float>(intensity);
     c.piece = piece;
@@ -195,6 +197,7 @@ void LaserRenderer::trace(const Pose& sensor_in_scene, std::vector<StripeColumn>
   // every piece has been filled.
   struct End {
     Sample inner, end;
+    bool toward_larger_u;  // the side of `end` the piece lies on
     int piece;
   };
   std::vector<End> ends;
@@ -243,22 +246,39 @@ void LaserRenderer::trace(const Pose& sensor_in_scene, std::vector<StripeColumn>
       }
       // At a kink (a cone's rim) the stripe runs on unbroken: the column holding it is lit in
       // full, by both pieces together.
+      // Not where either piece runs steeply across the rows there (a sheet's face seen nearly
+      // edge-on): a column spreads that piece's light over its rows, and the other piece's
+      // light alone makes the column's peak.
+      const auto steep = [](const Sample& a, const Sample& b) {
+        return std::abs(b.v - a.v) > 4.0 * std::abs(b.u - a.u);
+      };
       const bool unbroken = previous.valid && next.valid &&
                             std::abs(inner_left.u - inner_right.u) < 0.1 &&
-                            std::abs(inner_left.v - inner_right.v) < 0.5;
+                            std::abs(inner_left.v - inner_right.v) < 0.5 &&
+                            !steep(previous, inner_left) && !steep(inner_right, next);
+      // The side each piece lies on: from its inner sample, or, where the edge is at the last or
+      // first sample itself (within the bisection's 1/256), from the way the trace runs.
+      const bool both = previous.valid && next.valid && previous.u != next.u;
+      auto side = [&](const Sample& inner, const Sample& end, bool along) -> std::optional<bool> {
+        if (inner.u != end.u) return inner.u > end.u;
+        if (!both) return std::nullopt;
+        return (next.u > previous.u) == along;
+      };
       if (previous.valid) {
         fill(previous, inner_left, piece, columns);
-        if (!unbroken) ends.push_back({previous, inner_left, piece});
+        if (const auto s = side(previous, inner_left, false); s && !unbroken)
+          ends.push_back({previous, inner_left, *s, piece});
       }
       ++piece;
       if (next.valid && same_piece(inner_right, next)) {
         fill(inner_right, next, piece, columns);
-        if (!unbroken) ends.push_back({next, inner_right, piece});
+        if (const auto s = side(next, inner_right, true); s && !unbroken)
+          ends.push_back({next, inner_right, *s, piece});
       }
     }
     previous = next;
   }
-  for (const End& e : ends) cover_end(e.inner, e.end, e.piece, columns);
+  for (const End& e : ends) cover_end(e.inner, e.end, e.toward_larger_u, e.piece, columns);
 }
 
 void LaserRenderer::render(const std::vector<StripeColumn>& columns, std::uint64_t frame,

@@ -74,10 +74,10 @@ class LaserRenderer {
   // on unbroken.
   void fill_bent(const Pose& sensor_in_scene, const Sample& a, const Sample& b, int depth,
                  int piece, std::vector<StripeColumn>& columns) const;
-  // Where a piece ends (an edge, an occlusion) at `end`, coming from `inner`: the column holding
-  // the end is lit in proportion to the part of it the piece covers, as a pixel integrates the
-  // light over its width.
-  void cover_end(const Sample& inner, const Sample& end, int piece,
+  // Where a piece ends (an edge, an occlusion) at `end`, coming from `inner` (on the side of
+  // larger u if `toward_larger_u`): the column holding the end is lit in proportion to the part
+  // of it the piece covers, as a pixel integrates the light over its width.
+  void cover_end(const Sample& inner, const Sample& end, bool toward_larger_u, int piece,
                  std::vector<StripeColumn>& columns) const;
 
   std::shared_ptr<const world::Scene> scene_;
