@@ -7,6 +7,7 @@
 #include <numbers>
 #include <vector>
 
+#include "head_optics.hpp"
 #include "lap_seam_detector.hpp"
 #include "scan_profiles.hpp"
 #include "seamtrack/sdk.hpp"
@@ -70,7 +71,9 @@ class LapSeamDetector final : public Detector {
   Result<Detection> detect(const Scan& scan) override {
     Detection detection;
     pf::DetectionTally tally;
-    const std::optional<lap_seam::Optics> optics = optics_of(scan);
+    // The head's geometry for the edge's parallax, when the scan has its parameters.
+    const std::optional<lap_seam::Optics> optics =
+        scan.parameters ? std::optional(lap_seam::optics_of(*scan.parameters)) : std::nullopt;
     for (std::size_t k = 0; k < scan.profiles.size(); ++k) {
       if (Status s = pf::sensor_points(scan, k, "lap-seam", points_, &intensity_); !s)
         return s.error();
@@ -116,23 +119,6 @@ class LapSeamDetector final : public Detector {
   }
 
  private:
-  // The head's geometry from the scan's parameters, for the edge's parallax; none without them.
-  static std::optional<lap_seam::Optics> optics_of(const Scan& scan) {
-    if (!scan.parameters) return std::nullopt;
-    const model::Parameters p = *scan.parameters;
-    lap_seam::Optics o;
-    o.column = [p](const pf::Point& yz) -> std::optional<double> {
-      const auto pixel = model::image_point(p, Eigen::Vector3d(0, yz.x(), yz.y()));
-      if (!pixel) return std::nullopt;
-      return pixel->x();
-    };
-    const Eigen::Vector3d laser = model::laser_origin_in_sensor(p);
-    const Eigen::Vector3d camera = model::camera_centre_in_sensor(p);
-    o.laser = {laser.y(), laser.z()};
-    o.camera = {camera.y(), camera.z()};
-    return o;
-  }
-
   lap_seam::Options options_;
   double min_confidence_ = 0;
   std::vector<pf::Point> points_;

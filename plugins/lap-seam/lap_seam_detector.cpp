@@ -176,8 +176,7 @@ Result detect_lap_edge(std::span<const Point> raw, const Options& o,
         const double dark = 1.0 - lower_part;
         for (int pass = 0; pass < 2; ++pass) {
           const Point at = upper_end + offset * spacing * toward;
-          const double parallax =
-              std::max(0.0, dark_parallax(*optics, lower.line, at, toward));
+          const double parallax = std::max(0.0, dark_parallax(*optics, lower.line, at, toward));
           offset = upper_part - 0.5 + dark - std::clamp(dark, 0.0, parallax);
         }
       }

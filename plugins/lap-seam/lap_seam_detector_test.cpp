@@ -1,6 +1,7 @@
 // The lap-seam detector on lap-joint profiles rendered by the virtual cell (image mode: rendered,
 // then extracted), with the true edge known from the scene, and on bad input.
 #include "lap_seam_detector.hpp"
+#include "head_optics.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -186,21 +187,6 @@ TEST(LapSeamDetector, TheLastColumnsBrightnessPlacesTheEdgeWithinTheColumn) {
     EXPECT_GT(worst_points, 0.02) << c.name;  // the quantisation is there to remove
     EXPECT_LT(worst_intensity, 0.012) << c.name;
   }
-}
-
-// The head's optics for the detector, from its parameters (as the plugin makes them).
-Optics optics_of(const model::Parameters& p) {
-  Optics o;
-  o.column = [p](const Point& yz) -> std::optional<double> {
-    const auto pixel = model::image_point(p, Eigen::Vector3d(0, yz.x(), yz.y()));
-    if (!pixel) return std::nullopt;
-    return pixel->x();
-  };
-  const Eigen::Vector3d laser = model::laser_origin_in_sensor(p);
-  const Eigen::Vector3d camera = model::camera_centre_in_sensor(p);
-  o.laser = {laser.y(), laser.z()};
-  o.camera = {camera.y(), camera.z()};
-  return o;
 }
 
 // Seeded true heads, each tilted by its true hand-eye's rotation off the datasheet (as on a cell,
