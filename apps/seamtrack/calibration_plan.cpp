@@ -44,13 +44,15 @@ std::vector<PlannedPose> plan_calibration_poses(const Eigen::Vector2d& plate_siz
   };
   // Turned: passes 2-3, 6-7, ... (counting from 1). A pair of passes goes both ways along X (see
   // below), so the sensor sees the travel both ways round in each orientation; and every tilt
-  // (level, +-rx, +-ry) is scanned both turned and not at one of the three distances. With the
+  // (level, +-rx, +-ry) is scanned turned at one or two of the three distances and not turned
+  // at the others. With the
   // sensor always the same way round, a hand-eye error along the plate moves every pose's
   // points alike and the user frame absorbs it: the plate frame stays right, the robot's base
   // does not. Turned, the same error moves the points the other way.
   for (double distance : {-near_mm, 0.0, far_mm})
     for (const auto& [rx, ry] : std::array<std::pair<double, double>, 5>{
              {{0, 0}, {tilt_deg, 0}, {-tilt_deg, 0}, {0, tilt_deg}, {0, -tilt_deg}}})
+      // Pass index i from 0: turned when (i + 1) / 2 is odd, i.e. i = 1, 2, 5, 6, 9, 10, 13, 14.
       add(distance, rx, ry, false, turned && (plan.size() + 1) / 2 % 2 == 1);
   // Every other pass the other way along X: a camera/robot time offset then shifts the plate
   // forward in one and back in the next, instead of shifting the whole plate (which the user

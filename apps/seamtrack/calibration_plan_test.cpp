@@ -1,6 +1,10 @@
 #include "calibration_plan.hpp"
 
+#include <cmath>
+#include <numbers>
 #include <set>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 

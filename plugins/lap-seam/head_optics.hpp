@@ -1,6 +1,7 @@
 // The head's optics for the lap-seam detector (lap_seam::Optics) from measurement-model
 // parameters: each laser-plane point's image column, the laser's apex and the camera's centre.
-// Header-only on the model, so that the detection core needs only Eigen.
+// Inline on the SDK's measurement model (the plugin and its tests link it), so that the detection
+// core itself needs only Eigen.
 #pragma once
 
 #include <optional>

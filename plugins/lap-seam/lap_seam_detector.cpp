@@ -43,7 +43,8 @@ double covered_part(std::span<const float> intensity, const pf::Segment& s, std:
 // 0 where a column cannot be computed.
 double dark_parallax(const Optics& optics, const pf::Line& lower, const Point& edge,
                      const Point& toward) {
-  std::array<Point, 3> ends = {lower.project(edge), edge, edge};
+  const Point foot = lower.project(edge);
+  std::array<Point, 3> ends = {foot, foot, foot};
   const std::array<Point, 2> from = {optics.camera, optics.laser};
   for (std::size_t k = 0; k < 2; ++k) {
     const pf::Line ray{edge, (edge - from[k]).normalized()};
@@ -170,8 +171,10 @@ Result detect_lap_edge(std::span<const Point> raw, const Options& o,
       // column place): while the edge is in the upper sheet's last column, the next column's dark
       // part is at most δ and says nothing the coverage does not; once the edge is in the next
       // column, its dark part is the part on the upper sheet's side plus δ. So the dark part
-      // counts only beyond δ. Noise below 0 still counts both ways (as without the parallax, the
-      // mean over profiles stays unbiased). δ is recomputed once at the placed edge.
+      // counts only beyond δ. The estimate is monotone in the dark part, so a median over
+      // profiles (the tracker's) is unbiased; a mean is pulled toward the upper sheet where the
+      // noise straddles 0..δ (noise below 0 still counts, so with δ = 0 it is the estimate
+      // without the optics). δ is computed at the edge placed without it, then at the new place.
       if (optics && optics->column && next_column) {
         const double dark = 1.0 - lower_part;
         for (int pass = 0; pass < 2; ++pass) {

@@ -192,9 +192,9 @@ TEST(LapSeamDetector, TheLastColumnsBrightnessPlacesTheEdgeWithinTheColumn) {
 // Seeded true heads, each tilted by its true hand-eye's rotation off the datasheet (as on a cell,
 // where the flange is square to the sheets and the head is not), the edge at ten places within a
 // column, no noise: the tracker holds the edge at one place along the line, so the bias at each
-// place is what it gets. Tilted, the lower sheet's dark part ends up to 0.2 of a column past the
-// edge's own column place (the parallax the optics model), the upper sheet's face can be lit and
-// seen nearly edge-on, and the edge can fall on one of the renderer's fan rays: before session
+// place is what it gets. Tilted, the lower sheet's dark part ends up to a quarter of a column past
+// the edge's own column place (the parallax the optics model), the upper sheet's face can be lit
+// and seen nearly edge-on, and the edge can fall on one of the renderer's fan rays: before session
 // 15 the worst places were 0.016-0.044 mm off on these heads.
 TEST(LapSeamDetector, TheEdgeHoldsAtEveryPlaceInTheColumnOnTiltedHeads) {
   const double column_mm = 0.09;

@@ -193,6 +193,9 @@ void LaserRenderer::trace(const Pose& sensor_in_scene, std::vector<StripeColumn>
   };
   Sample previous = ray(0);
   int piece = 0;
+  // Which way the image column runs along the trace (it runs one way over the whole fan), from
+  // the last two valid samples that differ: for the side of a piece that ends on a ray itself.
+  std::optional<bool> rising;
   // The ends of pieces, found as the fan is traced; their columns are corrected at the end, once
   // every piece has been filled.
   struct End {
@@ -203,6 +206,7 @@ void LaserRenderer::trace(const Pose& sensor_in_scene, std::vector<StripeColumn>
   std::vector<End> ends;
   for (int k = 1; k < n; ++k) {
     const Sample next = ray(k);
+    if (previous.valid && next.valid && previous.u != next.u) rising = next.u > previous.u;
     // One smooth piece of surface: same surface, no jump in the image, no kink.
     auto same_piece = [](const Sample& x, const Sample& y) {
       return x.valid && y.valid && x.surface == y.surface && std::abs(x.u - y.u) < 4.0 &&
@@ -247,8 +251,9 @@ void LaserRenderer::trace(const Pose& sensor_in_scene, std::vector<StripeColumn>
       // At a kink (a cone's rim) the stripe runs on unbroken: the column holding it is lit in
       // full, by both pieces together.
       // Not where either piece runs steeply across the rows there (a sheet's face seen nearly
-      // edge-on): a column spreads that piece's light over its rows, and the other piece's
-      // light alone makes the column's peak.
+      // edge-on, a groove's vertical root face): a column spreads that piece's light over its
+      // rows, so the other piece lights the column by the part it covers (and the brighter of
+      // the two is kept, as anywhere). A piece whose inner sample is its end has no slope here.
       const auto steep = [](const Sample& a, const Sample& b) {
         return std::abs(b.v - a.v) > 4.0 * std::abs(b.u - a.u);
       };
@@ -258,11 +263,10 @@ void LaserRenderer::trace(const Pose& sensor_in_scene, std::vector<StripeColumn>
                             !steep(previous, inner_left) && !steep(inner_right, next);
       // The side each piece lies on: from its inner sample, or, where the edge is at the last or
       // first sample itself (within the bisection's 1/256), from the way the trace runs.
-      const bool both = previous.valid && next.valid && previous.u != next.u;
       auto side = [&](const Sample& inner, const Sample& end, bool along) -> std::optional<bool> {
         if (inner.u != end.u) return inner.u > end.u;
-        if (!both) return std::nullopt;
-        return (next.u > previous.u) == along;
+        if (!rising) return std::nullopt;
+        return *rising == along;
       };
       if (previous.valid) {
         fill(previous, inner_left, piece, columns);
