@@ -97,11 +97,11 @@ TEST_F(Calibrate, TheWeldingPlanFixesTheHandEyeInTheBaseFrameBetterThanThePapers
   EXPECT_FALSE(paper["plan"]["turned"].get<bool>());
   const json& base = wide["truth"]["holdout_base_rms_mm"];
   const json& paper_base = paper["truth"]["holdout_base_rms_mm"];
-  std::printf("hold-out in the base frame X / Y / Z: paper's plan %.4f / %.4f / %.4f mm, "
-              "welding plan %.4f / %.4f / %.4f mm\n",
-              paper_base["x"].get<double>(), paper_base["y"].get<double>(),
-              paper_base["z"].get<double>(), base["x"].get<double>(), base["y"].get<double>(),
-              base["z"].get<double>());
+  std::printf(
+      "hold-out in the base frame X / Y / Z: paper's plan %.4f / %.4f / %.4f mm, "
+      "welding plan %.4f / %.4f / %.4f mm\n",
+      paper_base["x"].get<double>(), paper_base["y"].get<double>(), paper_base["z"].get<double>(),
+      base["x"].get<double>(), base["y"].get<double>(), base["z"].get<double>());
   // Measured (seed 7): paper 0.0072 / 0.0400 / 0.0539 mm, welding plan 0.0104 / 0.0128 / 0.0074.
   // Over seeds 1-20 the welding plan's worst were 0.020 / 0.025 / 0.042 mm.
   EXPECT_LE(base["x"].get<double>(), 0.02);
