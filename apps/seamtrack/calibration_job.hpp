@@ -32,8 +32,9 @@ struct CalibrationSettings {
   bool plate_pose_given = false;
   double distance_mm = 60;  // the paper's -60 / 0 / +60 mm, clipped to the sensor's range
   double tilt_deg = 10;     // the paper's +-10 deg about X and Y of the plate
-  bool turned = false;      // every other pair of passes with the sensor turned 180 deg about
-                        // the plate's normal (fixes the hand-eye along the plate; not the paper's)
+  // Passes 2-3, 6-7, 10-11, 14-15 with the sensor turned 180 deg about the plate's normal: fixes
+  // the hand-eye along the plate against the flange (not the paper's plan; docs/calibration.md).
+  bool turned = false;
   double speed_mm_s = 30;
   int holdout_poses = 4;  // virtual cell: extra poses for evaluation only
   double dev_threshold_mm = 0.1;
